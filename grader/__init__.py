@@ -1,0 +1,1 @@
+"""kinegrade.grader: parsing, comparison and mistake diagnosis of student answers."""

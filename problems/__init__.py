@@ -1,0 +1,1 @@
+"""kinegrade.problems: problem generators built on :mod:`kinegrade.reference`."""

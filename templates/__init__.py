@@ -1,0 +1,1 @@
+"""Package data: jinja2 templates, one folder per output."""
