@@ -1,0 +1,107 @@
+"""`kinegrade solve` on the seeds' robots, bad input, and plain (non-editable) installs."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from kinegrade.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+ROBOTS = ROOT / "examples" / "robots"
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_rrp_seed_pose(capsys):
+    code, out, _ = run(capsys, "solve", ROBOTS / "rrp.json", "--theta", "0.25,0.5,0.75", "--what", "fk")
+    assert code == 0
+    assert "T_sb = [[0.68163876, 0.73168887, 0, -0.53662226], [0.73168887, -0.68163876, 0, -1.36327752], [0, 0, -1, -6.75], [0, 0, 0, 1]]" in out
+
+
+def test_prpr_seed_twists_as_columns(capsys):
+    code, out, _ = run(capsys, "solve", ROBOTS / "prpr.json", "--theta", "0,0.5,0.75,1",
+                       "--theta-dot", "0.1,0.2,0.3,0.4", "--what", "twist")
+    assert code == 0
+    assert "V_s = [[-0.6], [0], [0], [-0.1], [1.17418329], [2.72357921]]" in out
+    assert "V_b = [[0], [0.6], [0], [-0.96148813], [0.1], [0.2608459]]" in out
+
+
+def test_json_and_steps(capsys):
+    code, out, _ = run(capsys, "solve", ROBOTS / "two_link_dh.json", "--theta", "45,170", "--degrees",
+                       "--json", "--steps")
+    data = json.loads(out)
+    assert code == 0
+    assert np.allclose(np.array(data["answers"]["J_geometric"])[0], [-0.0668, 0.2868], atol=5e-5)
+    assert data["steps"]["T_0n"][-1]["title"] == "Forward kinematics"
+
+
+def test_ik_from_a_target_file(capsys, tmp_path):
+    from kinegrade.reference import fk_space
+    from kinegrade.solve import load_robot
+
+    robot = load_robot(ROBOTS / "prpr.json")
+    T = fk_space(robot.S, robot.M, [0.3, 0.4, 0.5, 0.6])
+    (tmp_path / "T.json").write_text(json.dumps(T.tolist()))
+    code, out, _ = run(capsys, "solve", ROBOTS / "prpr.json", "--target", tmp_path / "T.json", "--what", "ik", "--json")
+    theta = np.array(json.loads(out)["answers"]["theta_ik"]).ravel()
+    assert code == 0 and np.abs(fk_space(robot.S, robot.M, theta) - T).max() < 1e-6
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["solve", "missing.json"], "no such file"),
+    (["solve", ROBOTS / "rrp.json", "--theta", "1,2"], "theta: expected 3 joint values"),
+    (["solve", ROBOTS / "rrp.json", "--theta", "a,b,c"], "--theta: expected comma-separated numbers"),
+    (["solve", ROBOTS / "rrp.json", "--what", "everything"], "unknown item 'everything'"),
+    (["solve", ROBOTS / "rrp.json", "--what", "twist"], "--theta-dot: needed"),
+])
+def test_bad_input_is_one_line_and_exit_2(capsys, argv, needle):
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and needle in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_bad_robot_files(capsys, tmp_path):
+    cases = {
+        "notjson.json": "{",
+        "unknown.json": json.dumps({"M": np.eye(4).tolist(), "S": [[0]] * 6, "colour": 1}),
+        "badM.json": json.dumps({"M": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1]], "S": [[0], [0], [1], [0], [0], [0]]}),
+        "nojoints.json": json.dumps({"dh": [[0, 0, 0, 0]], "convention": "standard"}),
+    }
+    for name, text in cases.items():
+        (tmp_path / name).write_text(text)
+        code, _, err = run(capsys, "solve", tmp_path / name)
+        assert code == 2 and err.startswith("kinegrade solve: "), (name, err)
+
+
+def test_plain_install_outside_the_source_tree(tmp_path):
+    """A non-editable install resolves every subpackage and the package data from site-packages."""
+    target = tmp_path / "site"
+    subprocess.run(
+        [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps",
+         "--target", str(target), str(ROOT)],
+        check=True, capture_output=True, cwd=tmp_path,
+    )
+    code = (
+        "import importlib.resources as r, kinegrade, kinegrade.reference as ref, kinegrade.problems, "
+        "kinegrade.grader, kinegrade.templates;"
+        f"assert ref.__file__.startswith({str(target)!r}), ref.__file__;"
+        "assert r.files('kinegrade.templates').joinpath('__init__.py').is_file();"
+        "print(ref.fk_space([[0],[0],[1],[0],[0],[0]], [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]], [0])[0,0])"
+    )
+    env = dict(os.environ, PYTHONPATH=str(target))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, env=env)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "1.0"
+    for bare in ("reference", "grader", "problems", "templates"):
+        assert not (target / bare).exists(), f"installed a bare top-level package {bare!r}"
+    cli = subprocess.run([sys.executable, "-m", "kinegrade", "solve", str(ROBOTS / "rrp.json"), "--what", "screws"],
+                         capture_output=True, text=True, cwd=tmp_path, env=env)
+    assert cli.returncode == 0 and "S = [[0, 0, 0]" in cli.stdout

@@ -1,0 +1,60 @@
+"""Bad input: a ValueError that names the argument, what it got and what was expected."""
+
+import numpy as np
+import pytest
+
+from kinegrade import reference as ref
+
+S2 = np.array([[0, 0], [0, 0], [1, 1], [0, 0], [0, -1], [0, 0]], float)
+M = np.eye(4)
+BAD_M = np.eye(4)
+BAD_M[3] = [0, 0, 1, 1]
+SHEARED = np.eye(4)
+SHEARED[0, 1] = 0.3
+MIRROR = np.diag([1.0, 1, -1, 1])
+NAN_THETA = [0.1, np.nan]
+
+CASES = [
+    (ref.fk_space, (S2, M, [0.1]), "theta", "2 joint values"),
+    (ref.fk_space, (S2, M, NAN_THETA), "theta", "finite"),
+    (ref.fk_space, (S2, BAD_M, [0, 0]), "M", r"bottom row .* \[0, 0, 0, 1\]"),
+    (ref.fk_space, (S2, SHEARED, [0, 0]), "M", "not orthonormal"),
+    (ref.fk_space, (S2, MIRROR, [0, 0]), "M", "determinant"),
+    (ref.fk_space, (S2[:5], M, [0, 0]), "S", r"6×n"),
+    (ref.fk_space, (2 * S2, M, [0, 0]), "S", "column 1 is not a unit screw"),
+    (ref.fk_space, ([["a"] * 2] * 6, M, [0, 0]), "S", "numbers"),
+    (ref.jacobian_body, (S2, "zero"), "theta", "numbers"),
+    (ref.exp_twist, ([1, 2, 3], 0.1), "S", "length 6"),
+    (ref.log_transform, (BAD_M,), "T", "bottom row"),
+    (ref.adjoint, (np.eye(3),), "T", "4×4"),
+    (ref.revolute_screw, ([0, 0, 0], [1, 2, 3]), "axis", "non-zero"),
+    (ref.fk_dh, ([[0, 0, 0, 0]], [0], "RR", "standard"), "joints", "1 letters"),
+    (ref.fk_dh, ([[0, 0, 0, 0]], [0], "X", "standard"), "joints", "R .*revolute"),
+    (ref.fk_dh, ([[0, 0, 0, 0]], [0], "R", "craig"), "convention", "'standard'"),
+    (ref.fk_dh, ([[0, 0, 0]], [0], "R", "standard"), "dh", r"n×4"),
+    (ref.ik_body, (S2, M, M, [0, 0], -1.0), "eomg", "positive"),
+    (ref.ik_body, (S2, M, M, [0, 0], 1e-3, 1e-3, 2.5), "max_iterations", "non-negative integer"),
+    (ref.solve_ik, (S2, M, M), None, None),
+    (ref.ik_planar_2r, (-1, 1, 0, 0), "l1", "positive"),
+    (ref.joint_rates, (np.eye(2), [1, 2, 3]), "V", "2 components"),
+    (ref.max_tip_speed, (np.eye(2), [1, -1], [1, 0]), "limits", "positive"),
+    (ref.max_tip_speed, (np.eye(2), 1, [1, 0], "fastest"), "mode", "'component' or 'pure'"),
+    (ref.ik_spherical_wrist, (np.zeros((5, 4)), np.eye(4), "modified"), "dh", "6×4"),
+]
+
+
+@pytest.mark.parametrize("func, args, argname, expected", CASES, ids=lambda x: getattr(x, "__name__", None))
+def test_bad_input_names_the_argument(func, args, argname, expected):
+    if argname is None:
+        func(*args)  # a valid call in the list keeps the table honest
+        return
+    with pytest.raises(ValueError) as info:
+        func(*args)
+    message = str(info.value)
+    assert message.startswith(argname + ":"), message
+    assert __import__("re").search(expected, message), message
+
+
+def test_solve_ik_rejects_a_legacy_random_state():
+    with pytest.raises(ValueError, match="rng: expected a numpy.random.Generator"):
+        ref.solve_ik(S2, M, M, rng=np.random.RandomState(0))
