@@ -2,7 +2,7 @@
 
     python benchmarks/bench_reference.py [--robots 1000] [--targets 1000]
 
-Prints medians over the same random 6-joint robots (80% revolute with random
+Prints best-of-7 times over the same random 6-joint robots (80% revolute with random
 axes through points in [-1, 1]^3, 20% prismatic; random M) and the ratios
 against the anchor measured in this run. Not a test: numbers vary by machine.
 """
@@ -46,15 +46,20 @@ def random_theta(rng, rev):
     return np.where(rev, rng.uniform(-np.pi, np.pi, rev.size), rng.uniform(-0.5, 0.5, rev.size))
 
 
-def per_call(func, cases, repeat=5):
-    """Median over ``repeat`` passes of the mean time per call over all cases (µs)."""
-    times = []
+def per_call_pair(anchor, ours, cases, repeat=7):
+    """Best-of-``repeat`` mean time per call (µs) of two functions over the same cases.
+
+    Passes alternate between the two, so drifts in machine load hit both alike;
+    the minimum over passes is timeit's statistic (noise only ever adds time).
+    """
+    best = [float("inf"), float("inf")]
     for _ in range(repeat):
-        t0 = time.perf_counter()
-        for args in cases:
-            func(*args)
-        times.append((time.perf_counter() - t0) / len(cases))
-    return float(np.median(times)) * 1e6
+        for k, func in enumerate((anchor, ours)):
+            t0 = time.perf_counter()
+            for args in cases:
+                func(*args)
+            best[k] = min(best[k], (time.perf_counter() - t0) / len(cases))
+    return best[0] * 1e6, best[1] * 1e6
 
 
 def verified(S, M, theta, T):
@@ -74,21 +79,17 @@ def main():
     cases = [(S, M, random_theta(rng, rev)) for S, M, rev in robots]
 
     print(f"kinegrade.reference vs modern_robotics {mr.__version__ if hasattr(mr, '__version__') else '1.1.1'}"
-          f" — {args.robots} random 6-joint robots, one configuration each")
+          f" — {args.robots} random 6-joint robots, one configuration each; best of 7 interleaved passes")
     rows = []
-    mr_fk = per_call(lambda S, M, t: mr.FKinSpace(M, S, t), cases)
-    kg_fk = per_call(fk_space, cases)
+    mr_fk, kg_fk = per_call_pair(lambda S, M, t: mr.FKinSpace(M, S, t), fk_space, cases)
     rows.append(("fk_space (single call)", mr_fk, kg_fk, "≥ 20×"))
-    mr_js = per_call(lambda S, M, t: mr.JacobianSpace(S, t), cases)
-    kg_js = per_call(lambda S, M, t: jacobian_space(S, t), cases)
+    mr_js, kg_js = per_call_pair(lambda S, M, t: mr.JacobianSpace(S, t), lambda S, M, t: jacobian_space(S, t), cases)
     rows.append(("jacobian_space (single call)", mr_js, kg_js, "≥ 15×"))
     twists = [(rng.normal(size=6), rng.uniform(-3, 3)) for _ in range(args.robots)]
-    mr_exp = per_call(lambda V, t: mr.MatrixExp6(mr.VecTose3(V) * t), twists)
-    kg_exp = per_call(exp_twist, twists)
+    mr_exp, kg_exp = per_call_pair(lambda V, t: mr.MatrixExp6(mr.VecTose3(V) * t), exp_twist, twists)
     rows.append(("exp_twist", mr_exp, kg_exp, ""))
     poses = [(mr.FKinSpace(M, S, t),) for S, M, t in cases]
-    mr_log = per_call(mr.MatrixLog6, poses)
-    kg_log = per_call(log_transform, poses)
+    mr_log, kg_log = per_call_pair(mr.MatrixLog6, log_transform, poses)
     rows.append(("log_transform", mr_log, kg_log, ""))
     print(f"{'operation':32s}{'modern_robotics µs':>20s}{'kinegrade µs':>14s}{'speed-up':>10s}  bar")
     for name, a, b, bar in rows:
@@ -101,7 +102,7 @@ def main():
         t0 = time.perf_counter()
         fk_jacobian_space_batch(S, M, thetas)
         reps.append(time.perf_counter() - t0)
-    batch = float(np.median(reps)) / 1000 * 1e6
+    batch = min(reps) / 1000 * 1e6
     mr_both = mr_fk + mr_js
     print(f"{'fk+J_s batched, N = 1000':32s}{mr_both:20.1f}{batch:14.2f}{mr_both / batch:9.0f}×  ≤ 3 µs per configuration")
 

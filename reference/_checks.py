@@ -289,3 +289,16 @@ def angle_list(name: str, theta, n: int) -> list:
         if isfinite(sum(values)):
             return values
     return as_angles(name, theta, n).tolist()
+
+
+def vector_list(name: str, x, size: int) -> list:
+    """``as_vector`` with a known size, as a list of Python floats."""
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is not None and arr.size == size and (arr.ndim == 1 or (arr.ndim == 2 and 1 in arr.shape)):
+        values = arr.reshape(-1).tolist()
+        if isfinite(sum(values)):
+            return values
+    return as_vector(name, x, size).tolist()

@@ -118,6 +118,11 @@ def to_rows(A):
     ]
 
 
+def from_rows16(A):
+    """A 12-tuple from 16 floats of a 4×4 matrix in row-major order."""
+    return (A[0], A[1], A[2], A[4], A[5], A[6], A[8], A[9], A[10], A[3], A[7], A[11])
+
+
 def to_array(A):
     """A 12-tuple as a 4×4 numpy array."""
     return np.array(
@@ -210,37 +215,49 @@ def exps(screws, theta):
     return [exp6(s[0], s[1], s[2], s[3], s[4], s[5], t) for s, t in zip(screws, theta)]
 
 
-def fk_space(screws, M, theta):
-    """e^{[S1]θ1} ⋯ e^{[Sn]θn} M.
+def fk_space(screws, M, theta, sqrt=sqrt, sin=sin, cos=cos):
+    """e^{[S1]θ1} ⋯ e^{[Sn]θn} M, as 16 floats of the 4×4 matrix (row-major).
 
     The rotation is accumulated as a unit quaternion (fewer operations than 3×3
     products) and converted once at the end; each joint's translation G(θ)v is
     rotated into place as it is met. Everything is inlined: this is the hot path.
+    With w = ω/‖ω‖, u = v/‖ω‖ and the signed angle φ = ‖ω‖θ, a joint moves by
+    e = φu + (1 − cos φ) w × u + (φ − sin φ)(w (w·u) − u) and turns by
+    the quaternion (cos φ/2, sin φ/2 w).
     """
     qw, qx, qy, qz = 1.0, 0.0, 0.0, 0.0
     px = py = pz = 0.0
+    first = True
     for (wx, wy, wz, vx, vy, vz), t in zip(screws, theta):
-        ax = wx * t
-        ay = wy * t
-        az = wz * t
-        ang = sqrt(ax * ax + ay * ay + az * az)
-        if ang < TINY_ANGLE:
+        n2 = wx * wx + wy * wy + wz * wz
+        if n2 * t * t < TINY_ANGLE * TINY_ANGLE:
             ex, ey, ez = vx * t, vy * t, vz * t
-            hw = 1.0
+            turn = False
         else:
-            inv = 1.0 / ang
-            kx, ky, kz = ax * inv, ay * inv, az * inv
-            sh = sin(0.5 * ang)
-            ch = cos(0.5 * ang)
+            inv = 1.0 / sqrt(n2)
+            wx *= inv
+            wy *= inv
+            wz *= inv
+            vx *= inv
+            vy *= inv
+            vz *= inv
+            phi = t / inv
+            sh = sin(0.5 * phi)
+            ch = cos(0.5 * phi)
             c1 = 2.0 * sh * sh
-            g = ang - 2.0 * sh * ch
-            f = t * inv
-            ux, uy, uz = vx * f, vy * f, vz * f
-            d = kx * ux + ky * uy + kz * uz
-            ex = ang * ux + c1 * (ky * uz - kz * uy) + g * (kx * d - ux)
-            ey = ang * uy + c1 * (kz * ux - kx * uz) + g * (ky * d - uy)
-            ez = ang * uz + c1 * (kx * uy - ky * ux) + g * (kz * d - uz)
-            hw = 0.0
+            g = phi - 2.0 * sh * ch
+            d = g * (wx * vx + wy * vy + wz * vz)
+            a = phi - g
+            ex = a * vx + c1 * (wy * vz - wz * vy) + d * wx
+            ey = a * vy + c1 * (wz * vx - wx * vz) + d * wy
+            ez = a * vz + c1 * (wx * vy - wy * vx) + d * wz
+            turn = True
+        if first:  # the accumulated motion is still the identity
+            px, py, pz = ex, ey, ez
+            if turn:
+                qw, qx, qy, qz = ch, sh * wx, sh * wy, sh * wz
+            first = False
+            continue
         # p += R(q) e   (t = 2 q×e, e' = e + w t + q×t)
         tx = 2.0 * (qy * ez - qz * ey)
         ty = 2.0 * (qz * ex - qx * ez)
@@ -248,24 +265,31 @@ def fk_space(screws, M, theta):
         px += ex + qw * tx + qy * tz - qz * ty
         py += ey + qw * ty + qz * tx - qx * tz
         pz += ez + qw * tz + qx * ty - qy * tx
-        if hw == 0.0:
-            bx, by, bz = sh * kx, sh * ky, sh * kz
+        if turn:
+            bx, by, bz = sh * wx, sh * wy, sh * wz
             qw, qx, qy, qz = (
                 qw * ch - qx * bx - qy * by - qz * bz,
                 qw * bx + qx * ch + qy * bz - qz * by,
                 qw * by - qx * bz + qy * ch + qz * bx,
                 qw * bz + qx * by - qy * bx + qz * ch,
             )
-    norm = 1.0 / (qw * qw + qx * qx + qy * qy + qz * qz)
-    xx, yy, zz = 2.0 * qx * qx * norm, 2.0 * qy * qy * norm, 2.0 * qz * qz * norm
-    xy, xz, yz = 2.0 * qx * qy * norm, 2.0 * qx * qz * norm, 2.0 * qy * qz * norm
-    wx_, wy_, wz_ = 2.0 * qw * qx * norm, 2.0 * qw * qy * norm, 2.0 * qw * qz * norm
-    return mul(
-        (1.0 - yy - zz, xy - wz_, xz + wy_,
-         xy + wz_, 1.0 - xx - zz, yz - wx_,
-         xz - wy_, yz + wx_, 1.0 - xx - yy,
-         px, py, pz),
-        M,
+    norm = 2.0 / (qw * qw + qx * qx + qy * qy + qz * qz)
+    xx, yy, zz = qx * qx * norm, qy * qy * norm, qz * qz * norm
+    xy, xz, yz = qx * qy * norm, qx * qz * norm, qy * qz * norm
+    wx_, wy_, wz_ = qw * qx * norm, qw * qy * norm, qw * qz * norm
+    a00, a01, a02 = 1.0 - yy - zz, xy - wz_, xz + wy_
+    a10, a11, a12 = xy + wz_, 1.0 - xx - zz, yz - wx_
+    a20, a21, a22 = xz - wy_, yz + wx_, 1.0 - xx - yy
+    b00, b01, b02, b10, b11, b12, b20, b21, b22, bx, by, bz = M
+    # 4×4 row-major, ready for numpy
+    return (
+        a00 * b00 + a01 * b10 + a02 * b20, a00 * b01 + a01 * b11 + a02 * b21,
+        a00 * b02 + a01 * b12 + a02 * b22, a00 * bx + a01 * by + a02 * bz + px,
+        a10 * b00 + a11 * b10 + a12 * b20, a10 * b01 + a11 * b11 + a12 * b21,
+        a10 * b02 + a11 * b12 + a12 * b22, a10 * bx + a11 * by + a12 * bz + py,
+        a20 * b00 + a21 * b10 + a22 * b20, a20 * b01 + a21 * b11 + a22 * b21,
+        a20 * b02 + a21 * b12 + a22 * b22, a20 * bx + a21 * by + a22 * bz + pz,
+        0.0, 0.0, 0.0, 1.0,
     )
 
 

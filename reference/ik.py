@@ -107,7 +107,7 @@ def _classic(cols, M_t, T_sd, theta, eomg, ev, max_iterations, frame):
             T_sb, J = K.fk_jacobian_body(cols, M_t, theta)
             V = _body_twist(T_sb, T_sd)
         else:
-            T_sb = K.fk_space(cols, M_t, theta)
+            T_sb = K.from_rows16(K.fk_space(cols, M_t, theta))
             V = K.adjoint_apply(T_sb, *_body_twist(T_sb, T_sd))
             J = K.jacobian_space_columns(cols, theta)
         return V, J

@@ -53,7 +53,7 @@ def fk_space(S, M, theta) -> np.ndarray:
     _, cols = screw_columns("S", S)
     _, M_t = transform_tuple("M", M)
     theta = angle_list("theta", theta, len(cols))
-    return K.to_array(K.fk_space(cols, M_t, theta))
+    return np.fromiter(K.fk_space(cols, M_t, theta), float, 16).reshape(4, 4)
 
 
 def fk_body(B, M, theta) -> np.ndarray:

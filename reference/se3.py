@@ -18,6 +18,8 @@ from ._checks import (
     as_scalar,
     as_transform,
     as_vector,
+    transform_tuple,
+    vector_list,
     UNIT_TOL,
 )
 
@@ -287,9 +289,9 @@ def exp_twist(S, theta) -> np.ndarray:
            [ 0.  ,  0.  ,  1.  , -0.75],
            [ 0.  ,  0.  ,  0.  ,  1.  ]])
     """
-    S = as_vector("S", S, 6)
-    t = as_scalar("theta", theta)
-    return np.array(K.to_rows(K.exp6(*S.tolist(), t)))
+    S = vector_list("S", S, 6)
+    t = theta if type(theta) is float else as_scalar("theta", theta)
+    return K.to_array(K.exp6(*S, t))
 
 
 def log_transform(T):
@@ -314,8 +316,8 @@ def log_transform(T):
     >>> S.round(12) + 0.0, round(theta, 12)
     (array([ 0.,  0.,  1.,  0., -2.,  0.]), 0.5)
     """
-    T = as_transform("T", T)
-    S, theta = K.log6(K.from_matrix(T))
+    _, T_t = transform_tuple("T", T)
+    S, theta = K.log6(T_t)
     return np.array(S) + 0.0, theta
 
 

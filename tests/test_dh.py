@@ -158,3 +158,25 @@ def test_offsets_in_the_theta_column_add_to_the_joint_variable():
 def test_prismatic_joint_variable_adds_to_d():
     T = fk_dh([[0, 0, 1, 0]], [0.5], "P", "standard")
     assert T[2, 3] == pytest.approx(1.5)
+
+
+def test_dh_and_ik_steps_end_in_the_solver_answers():
+    from kinegrade.reference import ik_body, dh_to_poe, ik_planar_2r
+    from kinegrade.reference.steps import dh_fk_steps, ik_branch_steps, ik_steps
+
+    rng = np.random.default_rng(22)
+    for convention in ("standard", "modified"):
+        dh = _random_table(rng, 4)
+        q = rng.uniform(-2, 2, 4)
+        steps = dh_fk_steps(dh, q, "RRPR", convention)
+        assert len(steps) == 5
+        assert np.abs(steps[-1].value - fk_dh(dh, q, "RRPR", convention)).max() < 1e-12
+        S, B, M = dh_to_poe(dh, "RRPR", convention)
+        T = fk_space(S, M, q + rng.normal(0, 0.1, 4))
+        result = ik_body(B, M, T, q, 1e-6, 1e-6)
+        steps = ik_steps(result)
+        assert len(steps) == len(result.history) + 1
+        assert np.array_equal(steps[-1].value, result.theta)
+        assert all("nan" not in s.latex for s in steps)
+    sols = ik_planar_2r(1, 1, 0.5, 1.2)
+    assert [s.value.tolist() for s in ik_branch_steps(sols)] == [s.tolist() for s in sols]
