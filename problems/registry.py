@@ -1,0 +1,177 @@
+"""The problem-type registry, the reject-and-redraw loop and generic well-posedness checks.
+
+A problem type is a function ``make(rng, **options) -> Draft`` registered under
+its public id. It raises :class:`IllPosed` to ask for a redraw; the registry
+then draws again from the same generator, so the same (type, options, seed)
+always yields the same instance. Every finished draft also passes generic
+checks: finite answers, none trivially zero or the identity, no two parts with
+the same (or swapped) answer, and no named mistake indistinguishable from the
+right answer.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .model import Instance, Part, WorkStep
+
+MAX_DRAWS = 200
+
+
+class IllPosed(Exception):
+    """Raised by a generator when the variant it drew must not be served."""
+
+
+@dataclass(frozen=True)
+class Option:
+    """A problem option: its default, the allowed values (or a check), and what it means."""
+
+    default: object
+    choices: tuple | None = None
+    kind: type | None = None
+    help: str = ""
+
+    def validate(self, type_id, name, value):
+        if self.kind is not None and not isinstance(value, self.kind):
+            try:
+                value = self.kind(value)
+            except (TypeError, ValueError):
+                raise ValueError(
+                    f"option {name!r} of {type_id}: expected {self.kind.__name__}; got {value!r}"
+                ) from None
+        if self.choices is not None and value not in self.choices:
+            raise ValueError(
+                f"option {name!r} of {type_id}: expected one of {list(self.choices)}; got {value!r}"
+            )
+        return value
+
+
+@dataclass(frozen=True)
+class Draft:
+    """What a generator returns: everything of an Instance but its identity."""
+
+    params: dict
+    statement: str
+    parts: list
+    steps: list = field(default_factory=list)
+    figure: dict | None = None
+
+
+@dataclass(frozen=True)
+class ProblemType:
+    id: str
+    title: str
+    topic: str
+    make: object
+    options: dict
+    description: str = ""
+
+
+_REGISTRY: dict[str, ProblemType] = {}
+
+
+def register(type_id, title, topic, options=None, description=""):
+    """Decorator: register ``make(rng, **options) -> Draft`` under ``type_id``."""
+
+    def wrap(make):
+        if type_id in _REGISTRY:
+            raise RuntimeError(f"problem type {type_id!r} registered twice")
+        _REGISTRY[type_id] = ProblemType(type_id, title, topic, make, dict(options or {}), description or (make.__doc__ or "").strip().split("\n")[0])
+        return make
+
+    return wrap
+
+
+def problem_type(type_id: str) -> ProblemType:
+    if type_id not in _REGISTRY:
+        raise ValueError(f"type: unknown problem type {type_id!r}; `kinegrade list` shows the {len(_REGISTRY)} types")
+    return _REGISTRY[type_id]
+
+
+def types() -> list:
+    """The public ids of all problem types, in catalogue order."""
+    return list(_REGISTRY)
+
+
+def resolve_options(type_id: str, options: dict) -> dict:
+    """Options with defaults filled in; unknown or bad options raise a ValueError naming them."""
+    pt = problem_type(type_id)
+    unknown = sorted(set(options) - set(pt.options))
+    if unknown:
+        known = ", ".join(sorted(pt.options)) or "none"
+        raise ValueError(f"option {unknown[0]!r}: not an option of {type_id} (its options: {known})")
+    return {name: opt.validate(type_id, name, options.get(name, opt.default)) for name, opt in pt.options.items()}
+
+
+def _as_seed(seed) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed: expected a non-negative integer; got {seed!r}")
+    return int(seed)
+
+
+def generate(type_id: str, seed: int, **options) -> Instance:
+    """A well-posed instance of ``type_id`` drawn from ``numpy.random.default_rng(seed)``.
+
+    Examples
+    --------
+    >>> inst = generate("poe-fk", 3)
+    >>> inst.type, [p.name for p in inst.parts]
+    ('poe-fk', ['T_sb'])
+    >>> generate("poe-fk", 3).to_json() == inst.to_json()
+    True
+    """
+    pt = problem_type(type_id)
+    seed = _as_seed(seed)
+    opts = resolve_options(type_id, options)
+    rng = np.random.default_rng(seed)
+    reasons = []
+    for _ in range(MAX_DRAWS):
+        try:
+            draft = pt.make(rng, **opts)
+            check_draft(draft)
+        except IllPosed as exc:
+            reasons.append(str(exc))
+            continue
+        return Instance(
+            type_id, seed, opts, draft.params, draft.statement, tuple(draft.parts),
+            tuple(WorkStep(s.title, s.latex) for s in draft.steps), draft.figure, pt.title, pt.topic,
+        )
+    common = max(set(reasons), key=reasons.count)
+    raise ValueError(f"{type_id}: no well-posed variant in {MAX_DRAWS} draws with options {opts} (most often: {common})")
+
+
+def _close(a, b, part: Part) -> bool:
+    if a.shape != b.shape:
+        return False
+    tol = part.tolerance
+    return bool(np.all(np.abs(a - b) <= tol.atol + max(tol.rtol, 1e-3) * np.abs(b)))
+
+
+def check_draft(draft: Draft) -> None:
+    """Generic well-posedness; raises IllPosed."""
+    parts = draft.parts
+    if not parts:
+        raise IllPosed("no parts")
+    for p in parts:
+        a = p.answer
+        if not np.isfinite(a).all():
+            raise IllPosed(f"{p.name}: non-finite answer")
+        if p.kind in ("choice", "scalar", "joint-angle-set"):
+            continue
+        if np.abs(a).max() < 1e-9:
+            raise IllPosed(f"{p.name}: answer is zero")
+        if a.shape[0] == a.shape[1] and a.shape[0] > 1 and np.abs(a - np.eye(a.shape[0])).max() < 1e-9:
+            raise IllPosed(f"{p.name}: answer is the identity")
+        for m in p.mistakes:
+            if _close(m.answer, a, p):
+                raise IllPosed(f"{p.name}: mistake {m.code} gives the right answer")
+    for i, p in enumerate(parts):
+        for q in parts[:i]:
+            if p.kind == "choice" or q.kind == "choice":
+                continue
+            if _close(p.answer, q.answer, p) or _close(q.answer, p.answer, q):
+                raise IllPosed(f"parts {q.name} and {p.name} have the same answer")
+            if p.answer.shape == q.answer.shape[::-1] and _close(p.answer.T, q.answer, q):
+                raise IllPosed(f"parts {q.name} and {p.name} are each other's transpose")
