@@ -8,7 +8,7 @@ True
 (6, 4)
 """
 
-from . import screws, poe, jacobians  # noqa: F401  (registration, in catalogue order)
+from . import screws, poe, jacobians, dh, velocity, statics, ik  # noqa: F401  (registration, in catalogue order)
 from .model import KINDS, MISTAKE_CODES, Instance, Mistake, Part, Tolerance, WorkStep
 from .registry import IllPosed, generate, problem_type, resolve_options, types
 from .robots import Joint, Robot, named_robot
