@@ -40,7 +40,7 @@ def _project(T):
 
 
 @register("ik-numerical", "Newton–Raphson inverse kinematics", "inverse kinematics",
-          {"robot": Option("random", ("random", "general", "seed-rrp", "seed-prpr", "seed-ik-workspace")),
+          {"robot": Option("random", ("random", "general", "seed-prpr", "seed-ik-workspace")),
            "frame": Option("body", ("body", "space")), "n": Option(3, (2, 3, 4, 5, 6), kind=int), "joints": Option("", kind=str)})
 def ik_numerical(rng, robot, frame, n, joints):
     """Newton–Raphson IK from a given θ⁰ (IKinBody/IKinSpace), and its first iterate by hand."""

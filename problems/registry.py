@@ -5,13 +5,14 @@ its public id. It raises :class:`IllPosed` to ask for a redraw; the registry
 then draws again from the same generator, so the same (type, options, seed)
 always yields the same instance. Every finished draft also passes generic
 checks: finite answers, none trivially zero or the identity, no two parts with
-the same (or swapped) answer, and no named mistake indistinguishable from the
-right answer.
+the same (or transposed) answer, and no named mistake indistinguishable from
+the right answer. For data that cannot vary (a named robot's fixed M), such a
+mistake is dropped after ``FALLBACK_AFTER`` draws instead.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -22,6 +23,15 @@ MAX_DRAWS = 200
 
 class IllPosed(Exception):
     """Raised by a generator when the variant it drew must not be served."""
+
+
+class IndistinguishableMistake(IllPosed):
+    """A named mistake gives the right answer: redraw, or (fixed data) drop the mistake."""
+
+
+#: Draws after which a variant whose only flaw is an indistinguishable mistake is
+#: served with that mistake removed (named robots and fixed tables cannot change).
+FALLBACK_AFTER = 20
 
 
 @dataclass(frozen=True)
@@ -127,19 +137,40 @@ def generate(type_id: str, seed: int, **options) -> Instance:
     opts = resolve_options(type_id, options)
     rng = np.random.default_rng(seed)
     reasons = []
-    for _ in range(MAX_DRAWS):
+    fallback = None
+    for attempt in range(MAX_DRAWS):
         try:
             draft = pt.make(rng, **opts)
             check_draft(draft)
         except IllPosed as exc:
             reasons.append(str(exc))
+            if fallback is None and isinstance(exc, IndistinguishableMistake):
+                fallback = draft
+            if fallback is not None and attempt + 1 >= FALLBACK_AFTER:
+                draft = prune_indistinguishable(fallback)
+                try:
+                    check_draft(draft)
+                except IllPosed:
+                    fallback = None
+                    continue
+                return _instance(pt, type_id, seed, opts, draft)
             continue
-        return Instance(
-            type_id, seed, opts, draft.params, draft.statement, tuple(draft.parts),
-            tuple(WorkStep(s.title, s.latex) for s in draft.steps), draft.figure, pt.title, pt.topic,
-        )
+        return _instance(pt, type_id, seed, opts, draft)
     common = max(set(reasons), key=reasons.count)
     raise ValueError(f"{type_id}: no well-posed variant in {MAX_DRAWS} draws with options {opts} (most often: {common})")
+
+
+def _instance(pt, type_id, seed, opts, draft):
+    return Instance(
+        type_id, seed, opts, draft.params, draft.statement, tuple(draft.parts),
+        tuple(WorkStep(s.title, s.latex) for s in draft.steps), draft.figure, pt.title, pt.topic,
+    )
+
+
+def prune_indistinguishable(draft: Draft) -> Draft:
+    """The draft without the mistakes that give the right answer (fixed data: nothing to redraw)."""
+    parts = [replace(p, mistakes=tuple(m for m in p.mistakes if not _close(m.answer, p.answer, p))) for p in draft.parts]
+    return Draft(draft.params, draft.statement, parts, draft.steps, draft.figure)
 
 
 def _close(a, b, part: Part) -> bool:
@@ -166,7 +197,7 @@ def check_draft(draft: Draft) -> None:
             raise IllPosed(f"{p.name}: answer is the identity")
         for m in p.mistakes:
             if _close(m.answer, a, p):
-                raise IllPosed(f"{p.name}: mistake {m.code} gives the right answer")
+                raise IndistinguishableMistake(f"{p.name}: mistake {m.code} gives the right answer")
     for i, p in enumerate(parts):
         for q in parts[:i]:
             if p.kind == "choice" or q.kind == "choice":

@@ -34,6 +34,7 @@ def screw_axis(rng, kind, hand):
     if kind == "any":
         kind = ("revolute", "prismatic", "general")[rng.integers(3)]
     s = _axis(rng, hand)
+    q, h = np.zeros(3), 0.0
     if kind == "prismatic":
         S = ref.prismatic_screw(s)
         given = f"a prismatic joint sliding along $\\hat s = {tex(s)}$"
@@ -55,7 +56,7 @@ def screw_axis(rng, kind, hand):
         mistakes = twist_mistakes(S) + [Mistake("sign-flipped", column(np.r_[s, v_wrong]),
                                                 "v = −ω × q + hω: you used ω × q.")]
     statement = (f"Find the screw axis $S$ (in the fixed frame {{s}}) of {given}.\n\n{CONVENTION_NOTE}")
-    return Draft({"axis": s.tolist(), "kind": kind, "S": S.tolist()}, statement,
+    return Draft({"axis": s.tolist(), "point": q.tolist(), "pitch": h, "kind": kind}, statement,
                  [part("S", "The screw axis $S = [\\omega; v]$ (a 6×1 column)", "screw", S, mistakes)], steps)
 
 

@@ -1,0 +1,350 @@
+"""Every problem type over 1000 seeds: no error, well-posed, and each answer re-derived independently.
+
+The independent routes never call the generator's own computation: modern_robotics
+for PoE quantities, elementary rotation/translation matrices for DH, finite
+differences for Jacobians and velocities, closed forms from the seeds, brute force.
+"""
+
+import json
+
+import modern_robotics as mr
+import numpy as np
+import pytest
+
+from kinegrade import problems
+from kinegrade.problems.registry import Draft, check_draft as assert_well_posed
+
+SEEDS = range(1000)
+
+
+def rot_x(t):
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
+
+
+def rot_z(t):
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+
+
+def trans(x=0.0, z=0.0):
+    T = np.eye(4)
+    T[0, 3], T[2, 3] = x, z
+    return T
+
+
+def dh_fk(dh, q, joints, convention):
+    """FK by elementary matrices (independent of reference.dh)."""
+    T = np.eye(4)
+    for (a, al, d, th), qi, k in zip(np.asarray(dh, float), q, joints):
+        th, d = (th + qi, d) if k == "R" else (th, d + qi)
+        if convention == "standard":
+            T = T @ rot_z(th) @ trans(z=d) @ trans(x=a) @ rot_x(al)
+        else:
+            T = T @ rot_x(al) @ trans(x=a) @ rot_z(th) @ trans(z=d)
+    return T
+
+
+def fd_geometric(f, q, h=1e-6):
+    """[v; ω] of the frame f(q) by central differences."""
+    q = np.asarray(q, float)
+    T = f(q)
+    cols = []
+    for i in range(len(q)):
+        d = np.zeros(len(q))
+        d[i] = h
+        Tp, Tm = f(q + d), f(q - d)
+        v = (Tp[:3, 3] - Tm[:3, 3]) / (2 * h)
+        W = ((Tp[:3, :3] - Tm[:3, :3]) / (2 * h)) @ T[:3, :3].T
+        cols.append(np.r_[v, W[2, 1], W[0, 2], W[1, 0]])
+    return np.array(cols).T
+
+
+def close(a, b, tol=1e-6):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return a.shape == b.shape and np.abs(a - b).max() <= tol * max(1.0, np.abs(b).max())
+
+
+def ans(inst, name):
+    return inst.part(name).answer
+
+
+def robot_poe(p):
+    r = p["robot"]
+    if "S" in r:
+        return np.array(r["S"]), np.array(r["M"])
+    import kinegrade.reference as ref  # the DH → PoE conversion is itself checked against dh_fk below
+
+    S, _, M = ref.dh_to_poe(r["dh"], r["joints"], r["convention"])
+    assert np.abs(M - dh_fk(r["dh"], np.zeros(len(r["joints"])), r["joints"], r["convention"])).max() < 1e-12
+    return S, M
+
+
+def check_screw_axis(i, p):
+    s, q, h = np.array(p["axis"]), np.array(p["point"]), p["pitch"]
+    expect = np.r_[0, 0, 0, s] if p["kind"] == "prismatic" else np.r_[s, -np.cross(s, q) + h * s]
+    assert close(ans(i, "S").ravel(), expect)
+
+
+def check_twist_matrix(i, p):
+    assert close(ans(i, "V_mat"), mr.VecTose3(np.array(p["V"])))
+    assert close(ans(i, "V").ravel(), mr.se3ToVec(np.array(p["V_mat"])))
+
+
+def check_screw_motion(i, p):
+    E = mr.MatrixExp6(mr.VecTose3(np.array(p["S"])) * p["theta"])
+    T0 = np.array(p["T0"])
+    assert close(ans(i, "T_space"), E @ T0) and close(ans(i, "T_body"), T0 @ E)
+
+
+def check_matrix_log(i, p):
+    S, t = ans(i, "S").ravel(), ans(i, "theta")[0, 0]
+    assert close(mr.MatrixExp6(mr.VecTose3(S * t)), np.array(p["T"]), 2e-4)
+    assert t <= np.pi
+
+
+def check_adjoint_twist(i, p):
+    T = np.array(p["T_sb"])
+    assert close(ans(i, "V_s").ravel(), mr.Adjoint(T) @ np.array(p["V_b"]))
+    assert close(ans(i, "V_b").ravel(), mr.Adjoint(mr.TransInv(T)) @ np.array(p["V"]))
+
+
+def check_wrench_transform(i, p):
+    assert close(ans(i, "F_a").ravel(), mr.Adjoint(np.array(p["T_ba"])).T @ np.array(p["F"]))
+
+
+def check_poe_home(i, p):
+    M = ans(i, "M")
+    assert close(M, np.array(p["robot"]["M"])) and close(M[:3, :3].T @ M[:3, :3], np.eye(3))
+    assert set(np.abs(M[:3, :3]).ravel()) <= {0.0, 1.0}
+
+
+def check_poe_screws(i, p):
+    S, M = np.array(p["robot"]["S"]), np.array(p["robot"]["M"])
+    assert close(ans(i, "S"), S)
+    assert close(ans(i, "B"), mr.Adjoint(mr.TransInv(M)) @ S)
+    q = np.linspace(-1, 1, S.shape[1])
+    assert close(mr.FKinBody(M, ans(i, "B"), q), mr.FKinSpace(M, S, q))
+
+
+def check_poe_fk(i, p):
+    S, M = robot_poe(p)
+    assert close(ans(i, "T_sb"), mr.FKinSpace(M, S, np.array(p["theta"])))
+
+
+def check_jacobian_space(i, p):
+    S, M = robot_poe(p)
+    assert close(ans(i, "J_s"), mr.JacobianSpace(S, np.array(p["theta"])))
+
+
+def check_jacobian_body(i, p):
+    S, M = robot_poe(p)
+    B = mr.Adjoint(mr.TransInv(M)) @ S
+    assert close(ans(i, "J_b"), mr.JacobianBody(B, np.array(p["theta"])))
+
+
+def check_twist_from_rates(i, p):
+    S, M = robot_poe(p)
+    th, td = np.array(p["theta"]), np.array(p["theta_dot"])
+    B = mr.Adjoint(mr.TransInv(M)) @ S
+    assert close(ans(i, "V_s").ravel(), mr.JacobianSpace(S, th) @ td)
+    assert close(ans(i, "V_b").ravel(), mr.JacobianBody(B, th) @ td)
+
+
+def check_dh_link_transform(i, p):
+    (a, al, d, th), = p["dh"]
+    assert close(ans(i, "T"), dh_fk([[a, al, d, th]], [0], "R", p["convention"]))
+
+
+def _dh(p):
+    r = p["robot"]
+    return r["dh"], r["joints"], r["convention"]
+
+
+def check_dh_fk(i, p):
+    dh, jt, conv = _dh(p)
+    assert close(ans(i, "T_0n"), dh_fk(dh, p["theta"], jt, conv))
+
+
+def check_dh_jacobian(i, p):
+    dh, jt, conv = _dh(p)
+    J = fd_geometric(lambda q: dh_fk(dh, q, jt, conv), p["theta"])
+    assert np.abs(ans(i, "J") - J).max() < 1e-6
+
+
+def check_dh_to_poe(i, p):
+    dh, jt, conv = _dh(p)
+    S, M = ans(i, "S"), ans(i, "M")
+    assert close(M, dh_fk(dh, np.zeros(len(jt)), jt, conv))
+    q = np.linspace(-1.2, 0.9, len(jt))
+    assert close(mr.FKinSpace(M, S, q), dh_fk(dh, q, jt, conv))
+
+
+def _planar_J(p, rows):
+    dh, jt, conv = _dh(p)
+    return fd_geometric(lambda q: dh_fk(dh, q, jt, conv), p["theta"])[rows]
+
+
+def check_joint_rates(i, p):
+    A = _planar_J(p, p["rows"])
+    td = ans(i, "theta_dot").ravel()
+    assert np.abs(A @ td - np.array(p["V"])).max() < 1e-6
+    if A.shape[0] < A.shape[1]:  # minimum norm: orthogonal to the null space
+        null = np.linalg.svd(A)[2][A.shape[0]:]
+        assert np.abs(null @ td).max() < 1e-6
+
+
+def check_max_tip_speed(i, p):
+    J = _planar_J(p, [0, 1])
+    d, lim = np.array(p["direction"]), p["limit"]
+    corners = [np.array(c) * lim for c in ((1, 1), (1, -1), (-1, 1), (-1, -1))]
+    if i.options["mode"] == "component":
+        assert abs(ans(i, "v_max")[0, 0] - max(d @ J @ c for c in corners)) < 1e-6
+    else:
+        v = ans(i, "v_max")[0, 0]
+        assert 0 <= v <= max(d @ J @ c for c in corners) + 1e-6
+        td = np.linalg.solve(J, v * d)  # the 2×2 case: θ̇ is determined, and one limit is active
+        assert np.abs(td).max() == pytest.approx(lim, rel=1e-6)
+
+
+def check_singularities(i, p):
+    dh, jt, conv = _dh(p)
+    J = fd_geometric(lambda q: dh_fk(dh, q, jt, conv), p["theta"])
+    if len(jt) == 2:
+        J = J[:2]
+        assert abs(ans(i, "det")[0, 0] - np.linalg.det(J)) < 1e-6
+    smin = np.linalg.svd(J, compute_uv=False)[-1]
+    assert (ans(i, "singular")[0, 0] == 1) == (smin < 1e-5)
+
+
+def check_manipulability(i, p):
+    rows = [0, 1] if len(p["robot"]["joints"]) == 2 else [0, 1, 5]
+    J = _planar_J(p, rows)
+    assert abs(ans(i, "w")[0, 0] - np.sqrt(abs(np.linalg.det(J @ J.T)))) < 1e-6
+    assert close(ans(i, "axes").ravel(), np.sqrt(np.sort(np.linalg.eigvalsh(J @ J.T))[::-1]), 1e-5)
+
+
+def check_static_torques(i, p):
+    F = np.array(p["F"])
+    tau = ans(i, "tau").ravel()
+    if "dh" in p["robot"]:
+        l1, l2 = p["robot"]["dh"][1][0], i.figure["robot"]["link_lengths"][1]
+        s2, c2 = np.sin(p["theta"][1]), np.cos(p["theta"][1])
+        assert close(tau, [l1 * s2 * F[0] + (l2 + l1 * c2) * F[1], l2 * F[1]])  # Craig's closed form
+    else:
+        S, M = robot_poe(p)
+        assert close(tau, mr.JacobianSpace(S, np.array(p["theta"])).T @ F)
+
+
+def check_velocity_propagation(i, p):
+    dh, jt, conv = _dh(p)
+    l_last = i.figure["robot"]["link_lengths"][-1]
+
+    def tip(q):
+        return dh_fk(dh, q, jt, conv) @ trans(x=l_last)
+
+    J = fd_geometric(tip, p["theta"])
+    v0 = J[:3] @ np.array(p["theta_dot"])
+    assert np.abs(ans(i, "v_base").ravel() - v0).max() < 1e-6
+    assert np.abs(ans(i, "v_tip").ravel() - tip(np.array(p["theta"]))[:3, :3].T @ v0).max() < 1e-6
+
+
+def _pose_ok(S, M, q, T, position_only=False):
+    Tq = mr.FKinSpace(M, S, q)
+    pos = np.linalg.norm(Tq[:3, 3] - T[:3, 3]) < 1e-6
+    return pos if position_only else pos and np.abs(Tq[:3, :3] - T[:3, :3]).max() < 1e-6
+
+
+def check_ik_numerical(i, p):
+    S, M = robot_poe(p)
+    B = mr.Adjoint(mr.TransInv(M)) @ S
+    chk = i.part("theta").check
+    T = np.array(chk["T_target"])
+    th0 = np.array(p["theta0"])
+    theta = ans(i, "theta").ravel()
+    Tq = mr.FKinSpace(M, S, theta)
+    assert np.abs(Tq - T).max() < 5e-3
+    mr_theta, ok = (mr.IKinBody(B, M, T, th0, 1e-3, 1e-3) if p["frame"] == "body" else mr.IKinSpace(S, M, T, th0, 1e-3, 1e-3))
+    assert ok and np.allclose(mr_theta, theta, rtol=1e-6, atol=1e-6)
+    J = mr.JacobianBody(B, th0) if p["frame"] == "body" else mr.JacobianSpace(S, th0)
+    Vb = mr.se3ToVec(mr.MatrixLog6(mr.TransInv(mr.FKinSpace(M, S, th0)) @ T))
+    V = Vb if p["frame"] == "body" else mr.Adjoint(mr.FKinSpace(M, S, th0)) @ Vb
+    assert np.abs(ans(i, "theta1").ravel() - (th0 + np.linalg.pinv(J) @ V)).max() < 1e-6
+
+
+def _check_sets(i, position_only=False):
+    if i.part("count").answer[0, 0] == 0:
+        assert len(i.parts) == 1
+        return
+    chk = i.part("solutions").check
+    S, M, T = np.array(chk["S"]), np.array(chk["M"]), np.array(chk["T_target"])
+    sols = ans(i, "solutions")
+    assert sols.shape[1] == i.part("count").answer[0, 0]
+    for k in range(sols.shape[1]):
+        assert _pose_ok(S, M, sols[:, k], T, position_only)
+
+
+def check_ik_planar_2r(i, p):
+    l1, l2 = i.figure["robot"]["link_lengths"]
+    x, y = p["target"]
+    c2 = (x * x + y * y - l1 * l1 - l2 * l2) / (2 * l1 * l2)
+    expected = 0 if abs(c2) > 1 + 1e-9 else (1 if abs(abs(c2) - 1) < 1e-9 else 2)
+    assert ans(i, "count")[0, 0] == expected
+    _check_sets(i, position_only=True)
+
+
+def check_ik_planar_3r(i, p):
+    _check_sets(i)
+
+
+def check_ik_spherical_wrist(i, p):
+    _check_sets(i)
+    dh, jt, conv = _dh(p)
+    sols = ans(i, "solutions")
+    for k in range(sols.shape[1]):  # and by elementary DH matrices
+        assert np.abs(dh_fk(dh, sols[:, k], jt, conv) - np.array(i.part("solutions").check["T_target"])).max() < 1e-6
+    if p["robot"]["name"] == "PUMA 560":
+        assert sols.shape[1] == 8
+
+
+def check_workspace_planar(i, p):
+    l = np.array(i.figure["robot"]["link_lengths"])
+    grid = np.linspace(-np.pi, np.pi, 361)
+    q = np.array(np.meshgrid(*[grid] * len(l), indexing="ij")).reshape(len(l), -1)
+    if len(l) == 3:
+        q = q[:, ::7]
+    phi = np.cumsum(q, axis=0)
+    x, y = (l[:, None] * np.cos(phi)).sum(0), (l[:, None] * np.sin(phi)).sum(0)
+    r = np.hypot(x, y)
+    assert ans(i, "r_max")[0, 0] == pytest.approx(r.max(), abs=1e-3)
+    assert ans(i, "r_min")[0, 0] == pytest.approx(r.min(), abs=2e-2)
+    if len(l) == 3:  # dexterous: the 2R wrist annulus must hold the whole circle of radius l3
+        l1, l2, l3 = l
+        assert ans(i, "d_max")[0, 0] == pytest.approx(l1 + l2 - l3) and ans(i, "d_min")[0, 0] == pytest.approx(abs(l1 - l2) + l3)
+
+
+CHECKS = {name[len("check_"):].replace("_", "-"): fn for name, fn in globals().items() if name.startswith("check_")}
+
+
+def test_every_type_has_an_independent_check():
+    assert sorted(CHECKS) == sorted(problems.types())
+
+
+@pytest.mark.parametrize("type_id", problems.types())
+def test_stress(type_id):
+    check = CHECKS[type_id]
+    for seed in SEEDS:
+        inst = problems.generate(type_id, seed)
+        text = inst.to_json()
+        assert "NaN" not in text and "Infinity" not in text
+        back = problems.Instance.from_dict(json.loads(text))
+        assert back.to_json() == text
+        assert_well_posed(Draft(inst.params, inst.statement, list(inst.parts)))  # still well-posed after the round trip
+        for part in inst.parts:
+            assert part.answer.ndim == 2 and part.points > 0
+            if part.kind in ("vector", "twist", "screw", "joint-angles"):
+                assert part.answer.shape[1] == 1
+        try:
+            check(inst, inst.params)
+        except AssertionError as exc:
+            raise AssertionError(f"{type_id} seed {seed}: {exc}") from exc
