@@ -72,6 +72,70 @@ def _cmd_solve(args):
     return 0
 
 
+def _option_value(type_id, text):
+    """key=value from the command line, converted as the option declares."""
+    from .problems import problem_type
+
+    if "=" not in text:
+        raise ValueError(f"--option: expected key=value; got {text!r}")
+    key, value = text.split("=", 1)
+    key = key.strip()
+    opt = problem_type(type_id).options.get(key)
+    if opt is not None and opt.choices is not None and any(isinstance(c, bool) for c in opt.choices):
+        if value.lower() not in ("true", "false"):
+            raise ValueError(f"--option {key}: expected true or false; got {value!r}")
+        return key, value.lower() == "true"
+    return key, value
+
+
+def _cmd_list(args):
+    from .problems import problem_type, types
+
+    rows = []
+    for t in types():
+        pt = problem_type(t)
+        rows.append({"id": t, "title": pt.title, "topic": pt.topic, "description": pt.description,
+                     "options": {k: {"default": o.default, "choices": list(o.choices) if o.choices else None, "help": o.help}
+                                 for k, o in pt.options.items()}})
+    if args.json:
+        print(json.dumps(rows, indent=2, ensure_ascii=False))
+    else:
+        width = max(len(r["id"]) for r in rows)
+        for r in rows:
+            print(f"{r['id']:<{width}}  {r['title']}")
+    return 0
+
+
+def _cmd_generate(args):
+    from .problems import generate, problem_type
+    from .problemset import instance_markdown
+
+    problem_type(args.type)
+    if args.seed < 0:
+        raise ValueError(f"--seed: expected a non-negative integer; got {args.seed}")
+    if args.count < 1:
+        raise ValueError(f"--count: expected a positive integer; got {args.count}")
+    options = dict(_option_value(args.type, o) for o in args.option)
+    instances = [generate(args.type, args.seed + k, **options) for k in range(args.count)]
+    if args.json:
+        print(json.dumps([i.to_dict() for i in instances], indent=1, sort_keys=True, ensure_ascii=False, allow_nan=False))
+    else:
+        print("\n".join(instance_markdown(inst, k + 1, None) for k, inst in enumerate(instances)))
+    return 0
+
+
+def _cmd_demo(args):
+    from pathlib import Path
+
+    from .demo import write_demo
+
+    out = Path(args.out)
+    written = write_demo(out)
+    for name, path in written.items():
+        print(f"{name}: {path}")
+    return 0
+
+
 def _print_steps(steps):
     for s in steps:
         value = s.value
@@ -79,10 +143,18 @@ def _print_steps(steps):
         print(f"  - {s.title}: {shown}")
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (no usage dump) and exit status 2."""
+
+    def error(self, message):
+        print(f"{self.prog}: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="kinegrade", description="Kinematics problems, answer keys and grading.")
+    parser = _Parser(prog="kinegrade", description="Kinematics problems, answer keys and grading.")
     parser.add_argument("--version", action="version", version=f"kinegrade {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     p = sub.add_parser("solve", help="answers and worked steps for your own robot (JSON)")
     p.add_argument("robot", metavar="ROBOT.json")
     p.add_argument("--theta", help="joint values, comma-separated (radians unless --degrees)")
@@ -94,12 +166,33 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--steps", action="store_true", help="print the worked steps")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=_cmd_solve)
+
+    p = sub.add_parser("list", help="the problem types, one line each")
+    p.add_argument("--json", action="store_true", help="with titles, topics and options")
+    p.set_defaults(func=_cmd_list)
+
+    p = sub.add_parser("generate", help="variants of one problem type")
+    p.add_argument("type", metavar="TYPE")
+    p.add_argument("--seed", type=int, required=True)
+    p.add_argument("--count", type=int, default=1, help="variants with seeds SEED, SEED+1, ...")
+    p.add_argument("--option", action="append", default=[], metavar="KEY=VALUE")
+    fmt = p.add_mutually_exclusive_group()
+    fmt.add_argument("--json", action="store_true", help="instances as a JSON list (the answer key)")
+    fmt.add_argument("--markdown", action="store_true", help="statements, answers and steps as Markdown (default)")
+    p.set_defaults(func=_cmd_generate)
+
+    p = sub.add_parser("demo", help="write a complete sample course")
+    p.add_argument("out", nargs="?", default="kinegrade-demo", metavar="OUT")
+    p.set_defaults(func=_cmd_demo)
     return parser
 
 
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse has printed its one-line usage error
+        return int(exc.code or 0) and 2
     try:
         return args.func(args)
     except ValueError as exc:

@@ -27,6 +27,11 @@ def num(x, digits=4) -> str:
     return latex_number(x, digits)
 
 
+def row(v, digits=4) -> str:
+    """A vector inline, as the seeds write it: (0, 0, −1)."""
+    return "(" + ", ".join(latex_number(x, digits) for x in np.asarray(v, dtype=float).ravel()) + ")"
+
+
 def tolerance(kind: str, answer) -> Tolerance:
     """PrairieLearn relabs with rtol 1e-2 and an absolute floor suited to the part's zeros.
 
@@ -99,9 +104,9 @@ def robot_text(robot, frame_names=True) -> str:
     for i, j in enumerate(robot.joints, 1):
         if j.type == "R":
             pitch = f", pitch $h = {num(j.pitch)}$" if j.pitch else ""
-            lines.append(f"- Joint {i}: revolute about $\\hat s_{i} = {tex(j.axis)}^T$ through $q_{i} = {tex(j.point)}^T${pitch}")
+            lines.append(f"- Joint {i}: revolute about $\\hat s_{i} = {row(j.axis)}$ through $q_{i} = {row(j.point)}${pitch}")
         else:
-            lines.append(f"- Joint {i}: prismatic along $\\hat s_{i} = {tex(j.axis)}^T$")
+            lines.append(f"- Joint {i}: prismatic along $\\hat s_{i} = {row(j.axis)}$")
     return "\n".join(lines)
 
 

@@ -65,6 +65,7 @@ class Robot:
     dh: np.ndarray | None = None
     convention: str | None = None
     link_lengths: tuple = field(default=())
+    tool: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -95,26 +96,38 @@ class Robot:
             d["convention"] = self.convention
         if self.link_lengths:
             d["link_lengths"] = [float(x) for x in self.link_lengths]
+        if self.tool is not None:
+            d["tool"] = self.tool.tolist()
         return d
 
     def params(self) -> dict:
         """The standard ``robot`` entry of an instance's params."""
         if self.dh is not None:
-            return {"name": self.name, "joints": self.joint_types, "dh": self.dh.tolist(), "convention": self.convention}
+            out = {"name": self.name, "joints": self.joint_types, "dh": self.dh.tolist(), "convention": self.convention}
+            if self.tool is not None:
+                out["tool"] = self.tool.tolist()
+            return out
         return {"name": self.name, "joints": self.joint_types, "S": self.screws_space().tolist(),
                 "B": self.screws_body().tolist(), "M": self.M.tolist()}
 
     @classmethod
     def from_dict(cls, d: dict) -> "Robot":
         dh = np.array(d["dh"], dtype=float) if d.get("dh") is not None else None
+        tool = np.array(d["tool"], dtype=float) if d.get("tool") is not None else None
         return cls(d["name"], tuple(Joint.from_dict(j) for j in d["joints"]), np.array(d["M"], dtype=float),
-                   dh, d.get("convention"), tuple(d.get("link_lengths", ())))
+                   dh, d.get("convention"), tuple(d.get("link_lengths", ())), tool)
 
 
-def robot_from_dh(name, dh, joints, convention, limits=None, link_lengths=()) -> Robot:
-    """A Robot whose joints and M come from a DH table (via ``dh_to_poe``)."""
+def robot_from_dh(name, dh, joints, convention, limits=None, link_lengths=(), tool=None) -> Robot:
+    """A Robot whose joints and M come from a DH table (via ``dh_to_poe``).
+
+    ``tool`` is a fixed ^nT_tool on the last link; then M = ^0T_n(0) · tool.
+    """
     dh = np.asarray(dh, dtype=float)
     S, _, M = ref.dh_to_poe(dh, joints, convention)
+    if tool is not None:
+        tool = np.asarray(tool, dtype=float)
+        M = M @ tool
     out = []
     for i, kind in enumerate(joints):
         w, v = S[:3, i], S[3:, i]
@@ -123,7 +136,7 @@ def robot_from_dh(name, dh, joints, convention, limits=None, link_lengths=()) ->
             out.append(Joint("R", tuple(np.round(w, 15) + 0.0), tuple(np.round(np.cross(w, v), 15) + 0.0), 0.0, lim))
         else:
             out.append(Joint("P", tuple(np.round(v, 15) + 0.0), (0.0, 0.0, 0.0), 0.0, lim))
-    return Robot(name, tuple(out), np.round(M, 15) + 0.0, dh, convention, tuple(link_lengths))
+    return Robot(name, tuple(out), np.round(M, 15) + 0.0, dh, convention, tuple(link_lengths), tool)
 
 
 # --- exact geometry --------------------------------------------------------------
@@ -211,15 +224,17 @@ def hand_robot(rng, joints=None, n=3) -> Robot:
     """
     pattern = _pattern(rng, joints, n)
     out = []
+    here = np.zeros(3)
     for kind in pattern:
+        # walk an axis-aligned chain: each joint 1–3 units from the last along ±x, ±y or ±z
+        here = here + np.array(AXES[rng.integers(6)]) * rng.integers(1, 4)
         axis = AXES[rng.integers(6)]
         if kind == "R":
-            point = tuple(float(x) for x in rng.integers(-4, 5, 3))
-            out.append(Joint("R", axis, point))
+            out.append(Joint("R", axis, tuple(float(x) for x in here)))
         else:
             out.append(Joint("P", axis))
     R = AXIS_ALIGNED_ROTATIONS[rng.integers(len(AXIS_ALIGNED_ROTATIONS))]
-    p = rng.integers(-6, 7, 3).astype(float)
+    p = here + np.array(AXES[rng.integers(6)]) * rng.integers(1, 4)
     return Robot(f"random {pattern} robot", tuple(out), transform(R, p))
 
 

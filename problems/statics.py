@@ -10,7 +10,7 @@ from kinegrade.reference import steps as rs
 from ._build import CONVENTION_NOTE, dh_text, figure_of, home_text, num, part, robot_text, tex
 from .model import Mistake
 from .registry import Draft, IllPosed, Option, register
-from .robots import general_robot, hand_robot, nice_theta, robot_from_dh
+from .robots import hand_robot, nice_theta, robot_from_dh
 
 
 def _links(rng, k):
@@ -23,7 +23,7 @@ def _craig_planar(l):
     dh = [[0.0, 0, 0, 0]] + [[l[i], 0, 0, 0] for i in range(k - 1)]
     tool = np.eye(4)
     tool[0, 3] = l[-1]
-    return robot_from_dh(f"planar {k}R arm", dh, "R" * k, "modified", link_lengths=tuple(l)), tool
+    return robot_from_dh(f"planar {k}R arm", dh, "R" * k, "modified", link_lengths=tuple(l), tool=tool), tool
 
 
 @register("static-torques", "Joint torques for a tip wrench", "statics",

@@ -1,0 +1,24 @@
+"""``kinegrade demo``: a complete sample course from the default spec.
+
+Its layout is a contract: ``problems/`` holds instances as JSON and a Markdown
+problem set with figures and answers; later outputs (``prairielearn/``,
+``notebooks/``, ``exam/``, ``keys/``) join it as they are built.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .problems.spec import example_spec_path, instances_for, load_spec
+from .problemset import write_problem_set
+
+SAMPLE_STUDENT = "sample-student"
+
+
+def write_demo(out) -> dict:
+    """Write the sample course under ``out``; return what was written, by name."""
+    out = Path(out)
+    spec = load_spec(example_spec_path("demo"))
+    instances = instances_for(spec, SAMPLE_STUDENT)
+    md = write_problem_set(instances, out / "problems", f"{spec.title}: one problem of every type")
+    return {"problem set": md, "instances": out / "problems" / "all.json"}

@@ -1,0 +1,146 @@
+"""Assignment specs, HMAC seeds, figures, and the list/generate/demo commands."""
+
+import json
+
+import numpy as np
+import pytest
+
+from kinegrade import problems
+from kinegrade.cli import main
+from kinegrade.problems.figures import render_instance, render_robot
+from kinegrade.problems.robots import NAMED, named_robot
+from kinegrade.problems.spec import (
+    example_spec_path, instances_for, load_spec, spec_from_dict, student_seed,
+)
+
+MINIMAL = """
+title = "Homework 3"
+secret = "{secret}"
+[[problems]]
+type = "jacobian-space"
+points = 10
+[problems.options]
+joints = "RRPR"
+"""
+
+
+def test_minimal_spec(tmp_path):
+    path = tmp_path / "hw3.toml"
+    path.write_text(MINIMAL.format(secret="a-long-course-secret"))
+    spec = load_spec(path)
+    assert spec.title == "Homework 3" and spec.total_points == 10 and "secret" not in repr(spec).replace("secret=<hidden>", "")
+    a, b = instances_for(spec, "ada"), instances_for(spec, "bob")
+    assert a[0].part("J_s").answer.shape == (6, 4)
+    assert a[0].to_json() != b[0].to_json() and a[0].to_json() == instances_for(spec, "ada")[0].to_json()
+    assert sum(p.points for p in a[0].parts) == 10
+
+
+def test_secret_from_file_and_environment(tmp_path, monkeypatch):
+    (tmp_path / "secret.txt").write_text("file-secret-123\n")
+    base = {"title": "HW", "problems": [{"type": "poe-fk"}]}
+    s1 = spec_from_dict(base | {"secret_file": "secret.txt"}, tmp_path)
+    monkeypatch.setenv("KINEGRADE_SECRET", "file-secret-123")
+    s2 = spec_from_dict(base | {"secret_env": "KINEGRADE_SECRET"}, tmp_path)
+    assert s1.secret == s2.secret == b"file-secret-123"
+    other = spec_from_dict(base | {"secret": "another-secret"})
+    assert instances_for(s1, "ada")[0].seed != instances_for(other, "ada")[0].seed
+
+
+def test_hmac_seeds():
+    seeds = {student_seed(b"secret-key", "hw", f"s{k}", 0) for k in range(1000)}
+    assert len(seeds) == 1000 and all(0 <= s < 2**63 for s in seeds)
+    assert student_seed(b"secret-key", "hw", "ada", 0) != student_seed(b"secret-key", "hw", "ada", 1)
+    assert student_seed(b"secret-key", "hw", "ada", 0) != student_seed(b"secret-kez", "hw", "ada", 0)
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"colour": 1}, "unknown key 'colour'"),
+    ({"title": ""}, "'title' is required"),
+    ({"secret": None}, "exactly one of 'secret'"),
+    ({"secret": "short"}, "at least 8 characters"),
+    ({"secret_env": "NOT_SET_ANYWHERE_42"}, "exactly one of"),
+    ({"problems": []}, "non-empty list"),
+    ({"problems": [{"type": "nope"}]}, r"problems\[0\]\.type: unknown problem type 'nope'"),
+    ({"problems": [{"type": "poe-fk", "points": -1}]}, r"problems\[0\]\.points must be a positive number"),
+    ({"problems": [{"type": "poe-fk", "options": {"robot": "r2d2"}}]}, r"problems\[0\]\.options: option 'robot'"),
+    ({"problems": [{"type": "poe-fk", "flavour": 1}]}, r"problems\[0\]: unknown key 'flavour'"),
+    ({"problems": [{"type": "poe-fk", "id": "a"}, {"type": "poe-fk", "id": "a"}]}, "used twice"),
+])
+def test_spec_errors_name_the_key(change, message):
+    data = {"title": "HW", "secret": "long-enough-secret", "problems": [{"type": "poe-fk"}]} | change
+    data = {k: v for k, v in data.items() if v is not None}
+    with pytest.raises(ValueError, match=message):
+        spec_from_dict(data)
+
+
+def test_shipped_specs_cover_every_type():
+    demo = load_spec(example_spec_path("demo"))
+    assert sorted({p.type for p in demo.problems}) == sorted(problems.types())
+    covered = set()
+    for name in ("screws", "poe", "jacobians", "dh", "velocity", "statics", "ik"):
+        spec = load_spec(example_spec_path(name))
+        covered |= {p.type for p in spec.problems}
+        assert instances_for(spec, "ada")
+    assert covered == set(problems.types())
+
+
+def test_figures_are_deterministic_and_drawn_for_robot_problems():
+    for name in NAMED:
+        svg = render_robot(named_robot(name).to_dict(), "svg")
+        assert svg.startswith(b"<?xml") and svg == render_robot(named_robot(name).to_dict(), "svg")
+        png = render_robot(named_robot(name).to_dict(), "png")
+        assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    for t in problems.types():
+        inst = problems.generate(t, 2)
+        if "robot" in inst.params:
+            assert inst.figure is not None and b"J1" in render_instance(inst, "svg")
+    with pytest.raises(ValueError, match="fmt"):
+        render_robot(named_robot("ur5").to_dict(), "gif")
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_list_and_generate(capsys):
+    code, out, _ = run(capsys, "list")
+    assert code == 0 and len(out.strip().splitlines()) == len(problems.types())
+    code, out, _ = run(capsys, "list", "--json")
+    assert [r["id"] for r in json.loads(out)] == problems.types()
+    code, out, _ = run(capsys, "generate", "poe-fk", "--seed", "4", "--count", "2", "--option", "joints=RRPR", "--json")
+    data = json.loads(out)
+    assert code == 0 and len(data) == 2
+    assert data[1] == problems.generate("poe-fk", 5, joints="RRPR").to_dict()
+    code, out, _ = run(capsys, "generate", "dh-link-transform", "--seed", "1", "--option", "hand=false", "--markdown")
+    assert code == 0 and "### Answer" in out
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["generate", "nope", "--seed", "1"], "unknown problem type 'nope'"),
+    (["generate", "poe-fk", "--seed", "1", "--option", "colour=red"], "option 'colour'"),
+    (["generate", "poe-fk", "--seed", "x"], "invalid int value"),
+    (["generate", "poe-fk", "--seed", "-3"], "--seed: expected a non-negative integer"),
+    (["generate", "poe-fk", "--seed", "1", "--option", "nonsense"], "expected key=value"),
+    (["generate", "dh-fk", "--seed", "1", "--option", "hand=maybe"], "expected true or false"),
+])
+def test_generate_bad_input_is_one_line_exit_2(capsys, argv, needle):
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and needle in err and err.count("\n") == 1
+
+
+def test_demo_layout_and_determinism(capsys, tmp_path):
+    assert run(capsys, "demo", tmp_path / "a")[0] == 0
+    assert run(capsys, "demo", tmp_path / "b")[0] == 0
+    base = tmp_path / "a" / "problems"
+    assert (base / "problem-set.md").is_file() and (base / "all.json").is_file()
+    instances = json.loads((base / "all.json").read_text())
+    assert sorted(i["type"] for i in instances) == sorted(problems.types())
+    md = (base / "problem-set.md").read_text()
+    assert md.count("## Problem") == len(problems.types()) and "figures/" in md and "### Worked solution" in md
+    files_a = sorted(p.relative_to(tmp_path / "a") for p in (tmp_path / "a").rglob("*") if p.is_file())
+    files_b = sorted(p.relative_to(tmp_path / "b") for p in (tmp_path / "b").rglob("*") if p.is_file())
+    assert files_a == files_b
+    for rel in files_a:
+        assert (tmp_path / "a" / rel).read_bytes() == (tmp_path / "b" / rel).read_bytes(), rel
