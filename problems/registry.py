@@ -206,3 +206,5 @@ def check_draft(draft: Draft) -> None:
                 raise IllPosed(f"parts {q.name} and {p.name} have the same answer")
             if p.answer.shape == q.answer.shape[::-1] and _close(p.answer.T, q.answer, q):
                 raise IllPosed(f"parts {q.name} and {p.name} are each other's transpose")
+            if p.kind == q.kind == "transform" and _close(np.linalg.inv(p.answer), q.answer, q):
+                raise IllPosed(f"parts {q.name} and {p.name} are each other's inverse")

@@ -116,6 +116,12 @@ def test_well_posedness_rules():
     ):
         with pytest.raises(IllPosed):
             check_draft(Draft({}, "", bad))
+    from kinegrade.problems._build import part
+
+    T = np.array([[0.0, -1, 0, 1], [1, 0, 0, 2], [0, 0, 1, 3], [0, 0, 0, 1]])
+    for bad in ([part("a", "?", "transform", T), part("b", "?", "transform", np.linalg.inv(T))],):
+        with pytest.raises(IllPosed):
+            check_draft(Draft({}, "", bad))
 
 
 def test_fixed_data_drops_an_indistinguishable_mistake_instead_of_failing():
