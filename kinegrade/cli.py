@@ -136,6 +136,58 @@ def _cmd_demo(args):
     return 0
 
 
+def _load_json(name, path):
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return json.load(fh)
+    except FileNotFoundError:
+        raise ValueError(f"{name}: no such file {path!r}") from None
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{name}: {path!r} is not valid JSON ({exc.msg} at line {exc.lineno})") from None
+
+
+def _cmd_grade_answers(args):
+    import csv
+
+    from .grader import grade_instance
+
+    key = _load_json("KEY", args.key)
+    answers = _load_json("ANSWERS", args.answers)
+    instances = key if isinstance(key, list) else [key]
+    if not instances or not all(isinstance(i, dict) and "parts" in i for i in instances):
+        raise ValueError("KEY: expected instances as written by `kinegrade generate --json` (a list of objects with 'parts')")
+    if isinstance(answers, dict):
+        answers = [answers] if len(instances) == 1 else None
+    if not isinstance(answers, list) or len(answers) != len(instances) or not all(isinstance(a, dict) for a in answers):
+        raise ValueError(f"ANSWERS: expected one object of part name → typed answer per instance of KEY "
+                         f"({len(instances)} instance{'s' if len(instances) != 1 else ''}), as a list, or one object for one instance")
+    rows = []
+    for k, (inst, ans) in enumerate(zip(instances, answers), 1):
+        unknown = sorted(set(ans) - {p["name"] for p in inst["parts"]})
+        if unknown:
+            raise ValueError(f"ANSWERS: instance {k} has no part named {unknown[0]!r}")
+        result = grade_instance(inst, {n: (v if isinstance(v, str) else json.dumps(v)) for n, v in ans.items()})
+        for name, g in result.grades.items():
+            rows.append({"instance": k, "type": inst["type"], "seed": inst["seed"], "part": name, "score": round(g.score, 4),
+                         "points": result.points[name], "diagnosis": g.diagnosis or "", "format_error": g.format_error or "",
+                         "feedback": g.feedback})
+    width = max(len(r["part"]) for r in rows)
+    print(f"{'#':>3}  {'part':<{width}}  {'score':>5}  {'points':>6}  diagnosis / feedback")
+    for r in rows:
+        print(f"{r['instance']:>3}  {r['part']:<{width}}  {r['score']:>5.2f}  {r['points']:>6.2f}  "
+              f"{(r['diagnosis'] + ': ') if r['diagnosis'] else ''}{r['feedback']}")
+    if args.csv:
+        from .problemset import atomic_write
+        import io
+
+        buf = io.StringIO()
+        writer = csv.DictWriter(buf, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+        atomic_write(args.csv, buf.getvalue())
+    return 0
+
+
 def _print_steps(steps):
     for s in steps:
         value = s.value
@@ -180,6 +232,12 @@ def build_parser() -> argparse.ArgumentParser:
     fmt.add_argument("--json", action="store_true", help="instances as a JSON list (the answer key)")
     fmt.add_argument("--markdown", action="store_true", help="statements, answers and steps as Markdown (default)")
     p.set_defaults(func=_cmd_generate)
+
+    p = sub.add_parser("grade-answers", help="grade typed answers against a key written by generate --json")
+    p.add_argument("key", metavar="KEY.json")
+    p.add_argument("answers", metavar="ANSWERS.json")
+    p.add_argument("--csv", metavar="OUT", help="also write the table as CSV")
+    p.set_defaults(func=_cmd_grade_answers)
 
     p = sub.add_parser("demo", help="write a complete sample course")
     p.add_argument("out", nargs="?", default="kinegrade-demo", metavar="OUT")

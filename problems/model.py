@@ -29,7 +29,7 @@ KINDS = (
 
 #: The mistake codes the grader knows (MISSION.md), each with its default feedback.
 MISTAKE_CODES = {
-    "twist-order-swapped": "Your vector is ordered [v; ω]; the question uses [ω; v] (angular part first).",
+    "twist-order-swapped": "Your rows are ordered [v; ω] (linear part first); the question uses [ω; v] (angular part first), or the other way round.",
     "space-body-swapped": "This is the body-frame answer; the question asks for the space frame (or the other way round).",
     "transposed": "Your matrix is the transpose of the answer.",
     "inverse": "Your transform is the inverse of the answer (T⁻¹ instead of T).",
@@ -147,6 +147,8 @@ class Part:
         What to do with a row typed for a column: ``"accept"``, ``"feedback"`` or ``"reject"``.
     choices : tuple of str
         For ``kind="choice"``: the options; ``answer`` holds the index of the right one.
+    partial : str
+        Partial credit: ``"none"``, per ``"column"`` or per ``"entry"``.
     """
 
     name: str
@@ -159,12 +161,15 @@ class Part:
     check: dict | None = None
     shape_policy: str = "feedback"
     choices: tuple = ()
+    partial: str = "none"
 
     def __post_init__(self):
         if self.kind not in KINDS:
             raise ValueError(f"kind: expected one of {KINDS}; got {self.kind!r}")
         if self.shape_policy not in ("accept", "feedback", "reject"):
             raise ValueError(f"shape_policy: expected accept, feedback or reject; got {self.shape_policy!r}")
+        if self.partial not in ("none", "column", "entry"):
+            raise ValueError(f"partial: expected none, column or entry; got {self.partial!r}")
         object.__setattr__(self, "answer", _array2d(self.answer))
         object.__setattr__(self, "mistakes", tuple(self.mistakes))
         object.__setattr__(self, "choices", tuple(self.choices))
@@ -181,6 +186,7 @@ class Part:
             "check": _plain(self.check) if self.check is not None else None,
             "shape_policy": self.shape_policy,
             "choices": list(self.choices),
+            "partial": self.partial,
         }
 
     @classmethod
@@ -189,6 +195,7 @@ class Part:
             d["name"], d["prompt"], d["kind"], np.array(d["answer"], dtype=float),
             Tolerance.from_dict(d["tolerance"]), tuple(Mistake.from_dict(m) for m in d["mistakes"]),
             float(d["points"]), d.get("check"), d.get("shape_policy", "feedback"), tuple(d.get("choices", ())),
+            d.get("partial", "none"),
         )
 
 

@@ -6,12 +6,14 @@ import importlib
 import numpy as np
 import pytest
 
-MODULES = ["se3", "poe", "ik", "dh", "analytic_ik", "velocity", "statics", "steps"]
+MODULES = [f"kinegrade.reference.{m}" for m in ("se3", "poe", "ik", "dh", "analytic_ik", "velocity", "statics", "steps")]
+MODULES += [f"kinegrade.grader.{m}" for m in ("parse", "compare", "grading", "analytics")] + ["kinegrade.grader"]
+MODULES += [f"kinegrade.problems.{m}" for m in ("registry", "robots", "spec", "figures")] + ["kinegrade.problems", "kinegrade.solve"]
 
 
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples(name):
-    module = importlib.import_module(f"kinegrade.reference.{name}")
+    module = importlib.import_module(name)
     result = doctest.testmod(
         module, extraglobs={"np": np}, optionflags=doctest.NORMALIZE_WHITESPACE, verbose=False
     )
