@@ -14,8 +14,8 @@ from math import pi
 
 import numpy as np
 
-from kinegrade import reference as ref
-from kinegrade.problems.model import MISTAKE_CODES, Part
+from .. import reference as ref
+from ..problems.model import MISTAKE_CODES, Part
 
 from .compare import entries_ok
 from .parse import FormatError, parse_matrix

@@ -188,6 +188,33 @@ def _cmd_grade_answers(args):
     return 0
 
 
+def _cmd_export(args):
+    from .prairielearn import export_course
+    from .problems.spec import load_spec
+
+    report = export_course(load_spec(args.spec), args.out)
+    print(f"{'created' if report.created_course else 'updated'} course {report.course}: {len(report.questions)} questions")
+    for qid in report.questions:
+        print(f"  questions/{qid}")
+    if not report.created_course:
+        print(f"note: infoCourse.json was left as it was; these questions use the topics {list(report.topics)} "
+              f"and tags {list(report.tags)}")
+    return 0
+
+
+def _cmd_pl_test(args):
+    from .pltest import check_course, format_table
+
+    if args.variants < 1:
+        raise ValueError(f"--variants: expected a positive integer; got {args.variants}")
+    results = check_course(args.course, args.variants, args.question, args.seed, args.jobs)
+    print(format_table(results))
+    for r in results:
+        for f in r.failures:
+            print(f"\n{r.qid}: {f}")
+    return 0 if all(r.ok for r in results) else 1
+
+
 def _print_steps(steps):
     for s in steps:
         value = s.value
@@ -238,6 +265,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("answers", metavar="ANSWERS.json")
     p.add_argument("--csv", metavar="OUT", help="also write the table as CSV")
     p.set_defaults(func=_cmd_grade_answers)
+
+    p = sub.add_parser("export", help="export an assignment spec (prairielearn)")
+    p.add_argument("target", choices=["prairielearn"])
+    p.add_argument("spec", metavar="SPEC")
+    p.add_argument("--out", required=True, metavar="COURSE_DIR")
+    p.set_defaults(func=_cmd_export)
+
+    p = sub.add_parser("pl-test", help="run PrairieLearn questions locally as PrairieLearn does")
+    p.add_argument("course", metavar="COURSE_DIR")
+    p.add_argument("--variants", type=int, default=20)
+    p.add_argument("--question", metavar="QID")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--jobs", type=int, default=2)
+    p.set_defaults(func=_cmd_pl_test)
 
     p = sub.add_parser("demo", help="write a complete sample course")
     p.add_argument("out", nargs="?", default="kinegrade-demo", metavar="OUT")

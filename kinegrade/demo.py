@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .prairielearn import export_course
 from .problems.spec import example_spec_path, instances_for, load_spec
 from .problemset import write_problem_set
 
@@ -21,4 +22,6 @@ def write_demo(out) -> dict:
     spec = load_spec(example_spec_path("demo"))
     instances = instances_for(spec, SAMPLE_STUDENT)
     md = write_problem_set(instances, out / "problems", f"{spec.title}: one problem of every type")
-    return {"problem set": md, "instances": out / "problems" / "all.json"}
+    course = export_course(spec, out / "prairielearn")
+    return {"problem set": md, "instances": out / "problems" / "all.json",
+            "PrairieLearn course": f"{course.course} ({len(course.questions)} questions; `kinegrade pl-test` runs them)"}

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from kinegrade.reference.steps import latex_matrix, latex_number
+from ..reference.steps import latex_matrix, latex_number
 
 from .model import Mistake, Part, Tolerance
 

@@ -15,7 +15,7 @@ import io
 
 import numpy as np
 
-from kinegrade import reference as ref
+from .. import reference as ref
 
 AXIS_COLOURS = ("#d62728", "#2ca02c", "#1f77b4")  # x red, y green, z blue
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from kinegrade import reference as ref
-from kinegrade.reference import steps as rs
+from .. import reference as ref
+from ..reference import steps as rs
 
 from ._build import CONVENTION_NOTE, dh_text, figure_of, home_text, num, part, robot_text, tex
 from .model import Mistake, Tolerance

@@ -15,7 +15,7 @@ from itertools import permutations, product
 
 import numpy as np
 
-from kinegrade import reference as ref
+from .. import reference as ref
 
 
 @dataclass(frozen=True)

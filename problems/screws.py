@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from kinegrade import reference as ref
-from kinegrade.reference.steps import Step
+from .. import reference as ref
+from ..reference.steps import Step
 
 from ._build import CONVENTION_NOTE, column, matrix_mistakes, num, part, swap_halves, tex, twist_mistakes
 from .model import Mistake

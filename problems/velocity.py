@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from kinegrade import reference as ref
-from kinegrade.reference import steps as rs
+from .. import reference as ref
+from ..reference import steps as rs
 
 from ._build import dh_text, figure_of, num, part, tex
 from .model import Mistake, Tolerance

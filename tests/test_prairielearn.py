@@ -1,0 +1,191 @@
+"""PrairieLearn export and the local tester: the demo course passes, broken questions fail."""
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from kinegrade import problems
+from kinegrade.cli import main
+from kinegrade.prairielearn import INFO_KEYS, export_course, question_uuid
+from kinegrade.pltest import check_course, format_table
+from kinegrade.problems.spec import example_spec_path, load_spec
+
+GOLDEN = Path(__file__).parent / "golden" / "prairielearn"
+TOPICS = ("screws", "poe", "jacobians", "dh", "velocity", "statics", "ik")
+
+
+@pytest.fixture(scope="module")
+def demo_course(tmp_path_factory):
+    out = tmp_path_factory.mktemp("pl") / "course"
+    export_course(load_spec(example_spec_path("demo")), out)
+    return out
+
+
+def test_demo_course_passes_the_tester_on_20_variants_of_every_type(demo_course):
+    results = check_course(demo_course, variants=20, jobs=2)
+    print(format_table(results))
+    assert len(results) == len(problems.types())
+    assert all(r.ok for r in results), [(r.qid, r.failures[:1]) for r in results if not r.ok]
+    assert all(r.variants == 20 and r.checks >= 20 * 8 for r in results)
+
+
+def test_export_layout_and_info_json(demo_course):
+    info_course = json.loads((demo_course / "infoCourse.json").read_text())
+    assert {"uuid", "name", "title", "topics", "tags"} <= set(info_course)
+    infos = [json.loads(p.read_text()) for p in sorted((demo_course / "questions").rglob("info.json"))]
+    assert len({i["uuid"] for i in infos}) == len(infos) == len(problems.types())
+    topics = {t["name"] for t in info_course["topics"]}
+    tags = {t["name"] for t in info_course["tags"]}
+    for info in infos:
+        assert set(info) <= INFO_KEYS and info["type"] == "v3" and info["topic"] in topics and set(info["tags"]) <= tags
+    qdir = demo_course / "questions" / "kinegrade-demo" / "p10-jacobian-space"
+    assert json.loads((qdir / "info.json").read_text())["uuid"] == question_uuid("kinegrade-demo/p10-jacobian-space")
+    runtime = demo_course / "serverFilesCourse" / "kinegrade_pl"
+    assert (runtime / "pl.py").is_file() and (runtime / "grader" / "grading.py").is_file()
+    import re
+
+    for f in runtime.rglob("*.py"):
+        for line in f.read_text().splitlines():  # import statements, not docstring examples
+            assert not re.match(r"\s*(from|import)\s+(kinegrade|prairielearn)\b", line), (f, line)
+
+
+def test_export_is_deterministic(tmp_path):
+    spec = load_spec(example_spec_path("demo"))
+    export_course(spec, tmp_path / "a")
+    export_course(spec, tmp_path / "b")
+    files = sorted(p.relative_to(tmp_path / "a") for p in (tmp_path / "a").rglob("*") if p.is_file())
+    assert files == sorted(p.relative_to(tmp_path / "b") for p in (tmp_path / "b").rglob("*") if p.is_file())
+    for rel in files:
+        assert (tmp_path / "a" / rel).read_bytes() == (tmp_path / "b" / rel).read_bytes(), rel
+
+
+def test_merge_into_an_existing_course_touches_nothing_else(tmp_path):
+    course = tmp_path / "course"
+    (course / "questions" / "theirs").mkdir(parents=True)
+    (course / "serverFilesCourse").mkdir()
+    files = {
+        "infoCourse.json": '{"uuid": "1b4bd1a7-0000-4000-8000-000000000000", "name": "X", "title": "Theirs", "topics": []}\n',
+        "questions/theirs/info.json": '{"uuid": "2b4bd1a7-0000-4000-8000-000000000000", "type": "v3", "title": "t", "topic": "t"}\n',
+        "questions/theirs/question.html": "<p>theirs</p>\n",
+        "serverFilesCourse/their_lib.py": "X = 1\n",
+    }
+    for rel, text in files.items():
+        (course / rel).write_text(text)
+    report = export_course(load_spec(example_spec_path("poe")), course)
+    assert not report.created_course
+    for rel, text in files.items():
+        assert (course / rel).read_text() == text
+    assert (course / "questions" / "product-of-exponentials" / "p3-poe-fk" / "server.py").is_file()
+
+
+@pytest.mark.parametrize("topic", TOPICS)
+def test_golden_export_one_question_per_topic(tmp_path, topic):
+    export_course(load_spec(example_spec_path(topic)), tmp_path)
+    qdir = sorted((tmp_path / "questions").glob("*/p1-*"))[0]
+    for name in ("info.json", "question.html", "server.py"):
+        golden = GOLDEN / topic / name
+        produced = (qdir / name).read_text()
+        if os.environ.get("KINEGRADE_UPDATE_GOLDEN"):
+            golden.parent.mkdir(parents=True, exist_ok=True)
+            golden.write_text(produced)
+        assert produced == golden.read_text(), f"{topic}/{name} differs from the golden file"
+
+
+def test_runtime_runs_without_kinegrade(demo_course):
+    qdir = demo_course / "questions" / "kinegrade-demo" / "p26-ik-spherical-wrist"
+    code = textwrap.dedent("""
+        import importlib.util, json, sys
+        sys.modules["kinegrade"] = None      # importing kinegrade now fails
+        sys.path.insert(0, sys.argv[1])
+        spec = importlib.util.spec_from_file_location("server", "server.py")
+        server = importlib.util.module_from_spec(spec); spec.loader.exec_module(server)
+        data = {"params": {}, "correct_answers": {}, "variant_seed": 12345, "options": {}}
+        server.generate(data)
+        sols = data["correct_answers"]["solutions"]["_value"]
+        data.update({"submitted_answers": {"count": 8.0, "solutions": data["correct_answers"]["solutions"]},
+                     "raw_submitted_answers": {}, "format_errors": {}, "partial_scores": {}, "score": 0.0, "feedback": {}})
+        server.grade(data)
+        data["filename"] = "figure.svg"
+        svg = server.file(data)
+        print(json.dumps({"score": data["score"], "shape": [len(sols), len(sols[0])], "svg": svg[:4],
+                          "mods": sorted(m for m in sys.modules if m == "kinegrade" or m.startswith("kinegrade."))}))
+    """)
+    out = subprocess.run([sys.executable, "-c", code, str(demo_course / "serverFilesCourse")], cwd=qdir,
+                         capture_output=True, text=True, check=True)
+    result = json.loads(out.stdout)
+    assert result["score"] == 1.0 and result["shape"] == [6, 8] and result["svg"] == "<svg"
+    assert result["mods"] == ["kinegrade"]  # only the poisoned entry: nothing of ours was imported
+
+
+def test_parse_accepts_expressions_and_turns_rows_into_columns(demo_course):
+    sys.path.insert(0, str(demo_course / "serverFilesCourse"))
+    try:
+        from kinegrade_pl import pl
+    finally:
+        sys.path.pop(0)
+    data = {"params": {}, "correct_answers": {}, "variant_seed": 7, "options": {}}
+    pl.generate(data, "adjoint-twist", {"hand": True})
+    V = np.array(data["correct_answers"]["V_s"]["_value"])
+    assert V.shape == (6, 1)
+    row = "[" + ", ".join(f"{x} + 0*pi" for x in V.ravel()) + "]"  # the element rejects expressions
+    data.update({"raw_submitted_answers": {"V_s": row, "V_b": "[1, 2"}, "submitted_answers": {},
+                 "format_errors": {"V_s": "Invalid format", "V_b": "Invalid format"}, "partial_scores": {}, "score": 0.0, "feedback": {}})
+    pl.parse(data)
+    assert "V_s" not in data["format_errors"] and "V_b" in data["format_errors"]
+    assert np.array(data["submitted_answers"]["V_s"]["_value"]).shape == (6, 1)
+    assert "read as a column" in data["feedback"]["V_s_shape"]
+
+
+BROKEN = {
+    "nan-param": "def generate(data):\n    data['params']['x'] = float('nan')\n    data['correct_answers']['a'] = 1.0\n",
+    "numpy-scalar": "import numpy as np\ndef generate(data):\n    data['correct_answers']['a'] = np.int64(1)\n",
+    "writes-submitted": "def generate(data):\n    data['correct_answers']['a'] = 1.0\n    data['submitted_answers'] = {}\n",
+    "stale-score": ("def generate(data):\n    data['correct_answers']['a'] = 1.0\n"
+                    "def grade(data):\n    data['partial_scores']['a'] = {'score': 0.5, 'weight': 1}\n"),
+    "lying-test": ("def generate(data):\n    data['correct_answers']['a'] = 1.0\n"
+                   "def test(data):\n    data['raw_submitted_answers']['a'] = '7'\n    data['partial_scores']['a'] = {'score': 1.0, 'weight': 1}\n    data['score'] = 1.0\n"),
+    "crashes": "def generate(data):\n    raise RuntimeError('boom')\n",
+}
+MESSAGES = {
+    "nan-param": "not JSON-safe", "numpy-scalar": "not plain JSON", "writes-submitted": "added top-level keys",
+    "stale-score": "not the weighted total", "lying-test": "expected score 1.0, graded 0.0", "crashes": "RuntimeError: boom",
+}
+
+
+def _broken_course(tmp_path):
+    course = tmp_path / "broken"
+    for name, server in BROKEN.items():
+        q = course / "questions" / name
+        q.mkdir(parents=True)
+        (q / "info.json").write_text(json.dumps({"uuid": question_uuid(name), "type": "v3", "title": name, "topic": "t"}))
+        (q / "question.html").write_text('<pl-number-input answers-name="a"></pl-number-input>\n')
+        (q / "server.py").write_text(server)
+    q = course / "questions" / "bad-info"
+    q.mkdir(parents=True)
+    (q / "info.json").write_text(json.dumps({"uuid": question_uuid("nan-param"), "type": "v3", "title": "x", "topic": "t", "author": "me"}))
+    (q / "question.html").write_text('<pl-number-input answers-name="a"></pl-number-input>\n')
+    (q / "server.py").write_text("def generate(data):\n    data['correct_answers']['a'] = 2.0\n")
+    return course
+
+
+def test_the_tester_catches_broken_questions(tmp_path):
+    results = {r.qid: r for r in check_course(_broken_course(tmp_path), variants=3)}
+    for name, needle in MESSAGES.items():
+        assert not results[name].ok and needle in "\n".join(results[name].failures), (name, results[name].failures)
+    bad = "\n".join(results["bad-info"].failures)
+    assert "strict schema rejects: ['author']" in bad and "is also used by" in bad
+
+
+def test_pl_test_command_exit_status(tmp_path, capsys, demo_course):
+    assert main(["pl-test", str(demo_course), "--variants", "2", "--question", "kinegrade-demo/p1-screw-axis"]) == 0
+    assert "1 passed, 0 failed" in capsys.readouterr().out
+    assert main(["pl-test", str(_broken_course(tmp_path)), "--variants", "2"]) == 1
+    assert main(["pl-test", str(tmp_path / "nowhere")]) == 2
+    assert main(["export", "prairielearn", str(example_spec_path("ik")), "--out", str(tmp_path / "c")]) == 0
+    assert "created course" in capsys.readouterr().out
