@@ -94,6 +94,8 @@ def test_plain_install_outside_the_source_tree(tmp_path):
         "kinegrade.grader, kinegrade.templates;"
         f"assert ref.__file__.startswith({str(target)!r}), ref.__file__;"
         "assert r.files('kinegrade.templates').joinpath('__init__.py').is_file();"
+        "assert r.files('kinegrade.templates').joinpath('prairielearn', 'server.py.j2').is_file();"
+        "assert r.files('kinegrade.problems').joinpath('specs', 'demo.toml').is_file();"
         "print(ref.fk_space([[0],[0],[1],[0],[0],[0]], [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]], [0])[0,0])"
     )
     env = dict(os.environ, PYTHONPATH=str(target))
@@ -105,3 +107,8 @@ def test_plain_install_outside_the_source_tree(tmp_path):
     cli = subprocess.run([sys.executable, "-m", "kinegrade", "solve", str(ROBOTS / "rrp.json"), "--what", "screws"],
                          capture_output=True, text=True, cwd=tmp_path, env=env)
     assert cli.returncode == 0 and "S = [[0, 0, 0]" in cli.stdout
+    spec = target / "kinegrade" / "problems" / "specs" / "ik.toml"
+    export = subprocess.run([sys.executable, "-m", "kinegrade", "export", "prairielearn", str(spec), "--out", str(tmp_path / "course")],
+                            capture_output=True, text=True, cwd=tmp_path, env=env)
+    assert export.returncode == 0, export.stderr
+    assert (tmp_path / "course" / "serverFilesCourse" / "kinegrade_pl" / "pl.py").is_file()
