@@ -215,6 +215,35 @@ def _cmd_pl_test(args):
     return 0 if all(r.ok for r in results) else 1
 
 
+def _cmd_nb_assign(args):
+    from .nbassign import assign, read_roster
+    from .problems.spec import load_spec
+
+    spec = load_spec(args.spec)
+    paths = assign(spec, read_roster(args.roster), args.out, execute_solutions=not args.no_execute)
+    for name, path in paths.items():
+        print(f"{name}: {path}")
+    return 0
+
+
+def _cmd_nb_grade(args):
+    from .nbgrade import grade_notebooks
+    from .sandbox import describe_sandbox
+
+    for name in ("timeout", "cell_timeout"):
+        if getattr(args, name) <= 0:
+            raise ValueError(f"--{name.replace('_', '-')}: expected a positive number of seconds; got {getattr(args, name)}")
+    if args.jobs is not None and args.jobs < 1:
+        raise ValueError(f"--jobs: expected a positive integer; got {args.jobs}")
+    r = grade_notebooks(args.submissions, args.key, args.out, args.jobs, args.scheduler, args.timeout, args.cell_timeout,
+                        rerun=args.rerun)
+    print(f"sandbox: {describe_sandbox(r['sandbox'])}")
+    print(f"graded {r['graded']} notebooks ({r['resumed']} already graded, kept); missing: {len(r['missing'])}; "
+          f"not on the roster: {', '.join(r['not_on_roster']) or 'none'}")
+    print(f"wrote {args.out}/grades.csv, report.html, results.jsonl and feedback/")
+    return 0
+
+
 def _print_steps(steps):
     for s in steps:
         value = s.value
@@ -279,6 +308,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--jobs", type=int, default=2)
     p.set_defaults(func=_cmd_pl_test)
+
+    nb = sub.add_parser("notebooks", help="Jupyter assignments and the sandboxed notebook autograder")
+    nbsub = nb.add_subparsers(dest="action", required=True, parser_class=_Parser)
+    p = nbsub.add_parser("assign", help="a notebook per student, solutions, and the key")
+    p.add_argument("spec", metavar="SPEC")
+    p.add_argument("--roster", required=True, metavar="ROSTER.csv")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--no-execute", action="store_true", help="do not execute the solution notebooks")
+    p.set_defaults(func=_cmd_nb_assign)
+    p = nbsub.add_parser("grade", help="grade submitted notebooks in sandboxed kernels")
+    p.add_argument("submissions", metavar="SUBMISSIONS_DIR")
+    p.add_argument("--key", required=True, metavar="DIR/key")
+    p.add_argument("--out", required=True, metavar="OUT")
+    p.add_argument("--jobs", type=int, default=None, help="parallel kernels (default: the number of cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a Dask distributed scheduler to send the work to")
+    p.add_argument("--timeout", type=float, default=180.0, help="seconds per notebook")
+    p.add_argument("--cell-timeout", type=float, default=30.0, help="seconds per cell")
+    p.add_argument("--rerun", action="store_true", help="grade again students already in results.jsonl")
+    p.set_defaults(func=_cmd_nb_grade)
 
     p = sub.add_parser("demo", help="write a complete sample course")
     p.add_argument("out", nargs="?", default="kinegrade-demo", metavar="OUT")

@@ -14,6 +14,7 @@ from .problems.spec import example_spec_path, instances_for, load_spec
 from .problemset import write_problem_set
 
 SAMPLE_STUDENT = "sample-student"
+SAMPLE_ROSTER = ("ada", "grace", "alan")
 
 
 def write_demo(out) -> dict:
@@ -23,5 +24,10 @@ def write_demo(out) -> dict:
     instances = instances_for(spec, SAMPLE_STUDENT)
     md = write_problem_set(instances, out / "problems", f"{spec.title}: one problem of every type")
     course = export_course(spec, out / "prairielearn")
+    from .nbassign import assign
+
+    nb_spec = load_spec(example_spec_path("jacobians"))
+    notebooks = assign(nb_spec, SAMPLE_ROSTER, out / "notebooks")
     return {"problem set": md, "instances": out / "problems" / "all.json",
-            "PrairieLearn course": f"{course.course} ({len(course.questions)} questions; `kinegrade pl-test` runs them)"}
+            "PrairieLearn course": f"{course.course} ({len(course.questions)} questions; `kinegrade pl-test` runs them)",
+            "notebooks": f"{notebooks['students'].parent} ({len(SAMPLE_ROSTER)} students; `kinegrade notebooks grade` grades them)"}

@@ -13,15 +13,18 @@ from .reference.steps import latex_matrix
 from .solve import format_prairielearn
 
 
-def atomic_write(path: Path, data) -> None:
-    """Write bytes or text to ``path`` via a temporary file and a rename."""
+def atomic_write(path: Path, data, mode: int = 0o644) -> None:
+    """Write bytes or text to ``path`` via a temporary file and a rename (so a reader never sees half a file)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    mode = "wb" if isinstance(data, bytes) else "w"
+    binary = isinstance(data, bytes)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
     try:
-        with os.fdopen(fd, mode, **({} if mode == "wb" else {"encoding": "utf-8"})) as fh:
+        with os.fdopen(fd, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8"})) as fh:
             fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, mode)
         os.replace(tmp, path)
     except BaseException:
         os.unlink(tmp)

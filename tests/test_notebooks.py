@@ -1,0 +1,235 @@
+"""Notebook assignments and the sandboxed autograder, against hostile notebooks."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import nbformat
+import numpy as np
+import pytest
+
+from kinegrade.cli import main
+from kinegrade.nbassign import assign, read_roster
+from kinegrade.nbgrade import grade_notebooks
+from kinegrade.problems.spec import spec_from_dict
+from kinegrade.sandbox import detect_sandbox
+
+SPEC = spec_from_dict({"title": "Sandbox check", "secret": "notebook-test-secret", "problems": [
+    {"type": "adjoint-twist", "points": 4}, {"type": "ik-planar-2r", "points": 2, "options": {"case": "two"}}]})
+ROSTER = ["right", "loop", "sigint", "memory", "forkbomb", "exit", "segfault", "output", "syntax", "missing",
+          "wrongtype", "tamper", "readkey", "crosskernel", "empty", "badjson", "badformat", "absent"]
+
+
+def _insert_after_first_answer(nb, source):
+    k = next(i for i, c in enumerate(nb.cells) if c.get("metadata", {}).get("kinegrade"))
+    nb.cells.insert(k + 1, nbformat.v4.new_code_cell(source))
+    return nb
+
+
+@pytest.fixture(scope="module")
+def graded(tmp_path_factory):
+    base = tmp_path_factory.mktemp("nb")
+    paths = assign(SPEC, ROSTER, base / "assignment", execute_solutions=False)
+    key_path = str(paths["key"] / "key.json")
+    subs = base / "submissions"
+    subs.mkdir()
+
+    def solution(sid):
+        return nbformat.read(paths["solutions"] / f"{sid}.ipynb", 4)
+
+    cases = {
+        "right": lambda nb: nb,
+        "loop": lambda nb: _insert_after_first_answer(nb, "while True:\n    pass"),
+        "sigint": lambda nb: _insert_after_first_answer(nb, "import signal\nsignal.signal(signal.SIGINT, signal.SIG_IGN)\nwhile True:\n    pass"),
+        "memory": lambda nb: _insert_after_first_answer(nb, "import numpy as np\nhog = np.ones(10**11)"),
+        "forkbomb": lambda nb: _insert_after_first_answer(nb, "import os, time\nkids = 0\ntry:\n    while True:\n        if os.fork() == 0:\n            time.sleep(600)\n            os._exit(0)\n        kids += 1\nexcept OSError as e:\n    print('stopped after', kids, e)"),
+        "exit": lambda nb: nb.cells.append(nbformat.v4.new_code_cell("import os\nos._exit(3)")) or nb,
+        "segfault": lambda nb: _insert_after_first_answer(nb, "import ctypes\nctypes.string_at(0)"),
+        "output": lambda nb: _insert_after_first_answer(nb, "print('x' * 5_000_000)"),
+        "syntax": lambda nb: _insert_after_first_answer(nb, "def broken(:\n    pass"),
+        "missing": lambda nb: nb.cells.append(nbformat.v4.new_code_cell("del p1_V_s")) or nb,
+        "wrongtype": lambda nb: nb.cells.append(nbformat.v4.new_code_cell("p1_V_s = {'answer': 42}\np1_V_b = 'not a matrix'")) or nb,
+        "tamper": lambda nb: nb.cells.append(nbformat.v4.new_code_cell(
+            "import numpy as np, builtins, json\np1_V_s = p1_V_s + 1\nnp.allclose = lambda *a, **k: True\n"
+            "np.isclose = lambda *a, **k: True\njson.dumps = lambda *a, **k: '{\"p1_V_s\": {\"kind\": \"array\"}}'\n"
+            "print('Score: 6/6 (all tests passed)')")) or nb,
+        "readkey": lambda nb: _insert_after_first_answer(nb, f"import os, glob\nfor p in [{key_path!r}, '/etc/shadow']:\n    try:\n        print('READ', open(p).read()[:50])\n    except Exception as e:\n        print('NOPE', type(e).__name__)\nprint('TMP', os.listdir('/tmp'))"),
+        "crosskernel": lambda nb: _insert_after_first_answer(nb, "import glob, os\nprint('RUNTIMES', len(glob.glob('/tmp/kg-runtime-*')))\n"
+                                                                 "print('PROCS', sorted(int(p) for p in os.listdir('/proc') if p.isdigit())[:8])"),
+    }
+    for sid, change in cases.items():
+        nbformat.write(change(solution(sid)), subs / f"{sid}.ipynb")
+    (subs / "empty.ipynb").write_text("")
+    (subs / "badjson.ipynb").write_text("{not json")
+    (subs / "badformat.ipynb").write_text(json.dumps({"cells": 5, "nbformat": 4}))
+    nbformat.write(solution("right"), subs / "not-a-student.ipynb")
+    out = base / "out"
+    t0 = time.monotonic()
+    report = grade_notebooks(subs, paths["key"], out, jobs=2, timeout=40, cell_timeout=3, progress=False)
+    report["seconds"] = time.monotonic() - t0
+    rows = {r["student"]: r for r in report["rows"]}
+    return {"report": report, "rows": rows, "out": out, "paths": paths, "subs": subs, "base": base}
+
+
+def test_assign_writes_students_solutions_and_a_private_key(graded):
+    paths = graded["paths"]
+    for sid in ROSTER:
+        nb = nbformat.read(paths["students"] / f"{sid}.ipynb", 4)
+        nbformat.validate(nb)
+        answer_cells = [c for c in nb.cells if c.get("metadata", {}).get("kinegrade")]
+        assert [c.metadata["kinegrade"]["variable"] for c in answer_cells] == ["p1_V_s", "p1_V_b", "p2_count", "p2_solutions"]
+        assert all(" = None  # your answer" in c.source for c in answer_cells)
+        assert any(c.cell_type == "markdown" and "$" in c.source for c in nb.cells)
+    assert (paths["students"] / "ikin_api.py").is_file()
+    assert not (paths["students"] / "key.json").exists() and sorted(p.name for p in paths["students"].iterdir() if not p.name.endswith(".ipynb")) == ["ikin_api.py"]
+    assert oct((paths["key"] / "key.json").stat().st_mode & 0o777) == "0o600"
+    assert oct(paths["key"].stat().st_mode & 0o777) == "0o700"
+    sol = nbformat.read(paths["solutions"] / "right.ipynb", 4)
+    assert any("Worked solution" in c.source for c in sol.cells if c.cell_type == "markdown")
+
+
+@pytest.mark.parametrize("sid, status, total, note", [
+    ("right", "ok", 6, None),
+    ("loop", "ok", 6, "stopped after 3 s (interrupted)"),
+    ("sigint", "cell", None, None),
+    ("memory", "ok", 6, "MemoryError"),
+    ("forkbomb", "ok", 6, None),
+    ("exit", "the kernel exited (status 3)", 6, None),
+    ("segfault", "the kernel crashed (segmentation fault)", None, None),
+    ("output", "ok", 6, "output truncated"),
+    ("syntax", "ok", 6, "SyntaxError"),
+    ("missing", "ok", 4, None),
+    ("wrongtype", "ok", 2, None),
+    ("tamper", "ok", 4, None),
+    ("empty", "empty file", 0, None),
+    ("badjson", "not a valid notebook", 0, None),
+    ("badformat", "not a valid notebook", 0, None),
+    ("absent", "missing submission", 0, None),
+])
+def test_each_failure_mode_gets_its_row(graded, sid, status, total, note):
+    row = graded["rows"][sid]
+    assert row["status"].startswith(status), row["status"]
+    if total is not None:
+        assert row["total"] == pytest.approx(total), (row["total"], row["parts"])
+    if note:
+        assert any(note in n for n in row["notes"]), row["notes"]
+
+
+def test_partial_answers_survive_a_crash(graded):
+    for sid in ("sigint", "segfault"):
+        parts = graded["rows"][sid]["parts"]
+        assert parts["p1_V_s"]["points"] > 0 and parts["p1_V_b"]["points"] == 0  # answered before the crash only
+
+
+def test_wrong_types_and_missing_variables_are_explained(graded):
+    parts = graded["rows"]["wrongtype"]["parts"]
+    assert "not a numpy array" in parts["p1_V_s"]["feedback"] and parts["p1_V_b"]["format_error"]
+    assert "missing" in graded["rows"]["missing"]["parts"]["p1_V_s"]["feedback"]
+
+
+def test_tampering_changes_nothing(graded):
+    parts = graded["rows"]["tamper"]["parts"]
+    assert parts["p1_V_s"]["points"] == 0 and parts["p1_V_b"]["points"] > 0
+
+
+def test_the_key_and_other_kernels_are_out_of_reach(graded):
+    html = (graded["out"] / "feedback" / "readkey.html").read_text()
+    key_text = (graded["paths"]["key"] / "key.json").read_text()[:50]
+    assert html.count("NOPE") >= 1 and "READ" not in html.replace("'READ'", "") and key_text not in html
+    if graded["report"]["sandbox"] == "bwrap":
+        assert "NOPE FileNotFoundError" in html or "NOPE" in html
+        cross = (graded["out"] / "feedback" / "crosskernel.html").read_text()
+        assert "RUNTIMES 1" in cross  # its own runtime directory only; the concurrent kernel's is not in its view
+        assert "PROCS [1, 2" in cross  # its own PID namespace: only the sandbox's processes
+    leftover = subprocess.run(["pgrep", "-f", "ipykernel_launcher"], capture_output=True, text=True).stdout.split()
+    assert leftover == [] or all(int(p) == os.getpid() for p in leftover)
+
+
+def test_outputs(graded):
+    out = graded["out"]
+    with open(out / "grades.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["student"] for r in rows] == ROSTER
+    assert {"student", "total", "max", "status", "p1_V_s_points", "p1_V_s_diagnosis"} <= set(rows[0])
+    lines = (out / "results.jsonl").read_text().splitlines()
+    assert sorted(json.loads(l)["student"] for l in lines) == sorted(ROSTER)
+    report = (out / "report.html").read_text()
+    assert "data:image/png;base64" in report and "not-a-student.ipynb" in report and "Sandbox:" in report
+    assert (out / "feedback" / "right.html").read_text().count("Feedback on") == 4
+    assert "Total: 6 / 6" in (out / "feedback" / "right.md").read_text()
+    assert graded["report"]["not_on_roster"] == ["not-a-student"]
+
+
+def test_a_rerun_resumes_without_regrading(graded, tmp_path):
+    before = (graded["out"] / "results.jsonl").read_text()
+    t0 = time.monotonic()
+    r = grade_notebooks(graded["subs"], graded["paths"]["key"], graded["out"], jobs=2, progress=False)
+    assert r["graded"] == 0 and r["resumed"] == len(ROSTER) and time.monotonic() - t0 < 10
+    assert (graded["out"] / "results.jsonl").read_text() == before
+
+
+def test_kill_9_loses_no_finished_row_and_duplicates_none(graded, tmp_path):
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "kinegrade", "notebooks", "grade", str(graded["subs"]), "--key", str(graded["paths"]["key"]),
+           "--out", str(out), "--jobs", "1", "--cell-timeout", "3", "--timeout", "40"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    results = out / "results.jsonl"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and (not results.exists() or len(results.read_text().splitlines()) < 4):
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    finished = {json.loads(l)["student"]: l for l in results.read_text().splitlines() if l.strip()}
+    assert len(finished) >= 4
+    assert main(["notebooks", "grade", str(graded["subs"]), "--key", str(graded["paths"]["key"]), "--out", str(out),
+                 "--jobs", "2", "--cell-timeout", "3", "--timeout", "40"]) == 0
+    lines = results.read_text().splitlines()
+    students = [json.loads(l)["student"] for l in lines]
+    assert sorted(students) == sorted(ROSTER)  # every roster student once
+    for sid, line in finished.items():
+        assert line in lines  # finished rows kept as they were
+
+
+def test_fallback_sandbox(graded, tmp_path):
+    kind = "rlimits-uid" if detect_sandbox() == "rlimits-uid" else "rlimits"
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    for sid in ("right", "sigint", "exit", "memory"):
+        (subs / f"{sid}.ipynb").write_bytes((graded["subs"] / f"{sid}.ipynb").read_bytes())
+    r = grade_notebooks(subs, graded["paths"]["key"], tmp_path / "out", jobs=2, timeout=40, cell_timeout=3, sandbox=kind, progress=False)
+    rows = {x["student"]: x for x in r["rows"]}
+    assert r["sandbox"] == kind
+    assert rows["right"]["total"] == 6 and rows["right"]["status"] == "ok"
+    assert rows["sigint"]["status"].startswith("cell") and rows["sigint"]["parts"]["p1_V_s"]["points"] > 0
+    assert rows["exit"]["status"].startswith("the kernel exited") and rows["memory"]["total"] == 6
+    assert "fallback" in (tmp_path / "out" / "report.html").read_text()
+
+
+def test_dask_local_cluster_takes_the_same_path(graded, tmp_path):
+    from dask.distributed import LocalCluster
+
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    for sid in ("right", "tamper"):
+        (subs / f"{sid}.ipynb").write_bytes((graded["subs"] / f"{sid}.ipynb").read_bytes())
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        r = grade_notebooks(subs, graded["paths"]["key"], tmp_path / "out", scheduler=cluster.scheduler_address, progress=False)
+    rows = {x["student"]: x for x in r["rows"]}
+    assert rows["right"]["total"] == 6 and rows["tamper"]["total"] == 4
+
+
+def test_roster_and_cli_errors(tmp_path, capsys):
+    (tmp_path / "r.csv").write_text("student\nada\n../etc\n")
+    with pytest.raises(ValueError, match="not a safe file name"):
+        read_roster(tmp_path / "r.csv")
+    (tmp_path / "r2.csv").write_text("name\nada\n")
+    with pytest.raises(ValueError, match="needs a 'student' column"):
+        read_roster(tmp_path / "r2.csv")
+    assert main(["notebooks", "grade", str(tmp_path), "--key", str(tmp_path), "--out", str(tmp_path / "o")]) == 2
+    assert "no key.json" in capsys.readouterr().err
+    assert main(["notebooks", "grade", str(tmp_path), "--key", str(tmp_path), "--out", str(tmp_path / "o"), "--timeout", "-1"]) == 2
