@@ -28,7 +28,6 @@ import sys
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -248,7 +247,6 @@ def _feedback(nb, result):
     if nb is None:
         return f"<html><body><pre>{md}</pre></body></html>", md
     import nbformat
-    from nbconvert import HTMLExporter
 
     out = nbformat.v4.new_notebook(metadata=nb.metadata)
     out.cells.append(nbformat.v4.new_markdown_cell(md.replace("# Feedback", "## Feedback", 1)))
@@ -259,10 +257,23 @@ def _feedback(nb, result):
             r = result["parts"][meta["variable"]]
             out.cells.append(nbformat.v4.new_markdown_cell(f"> **Feedback on `{meta['variable']}`: {r['points']:g}/{r['max']:g}.** {r['feedback']}"))
     try:
-        html, _ = HTMLExporter(template_name="classic").from_notebook_node(out)
+        html, _ = _html_exporter().from_notebook_node(out)
     except Exception:
         html = f"<html><body><pre>{md}</pre></body></html>"
     return html, md
+
+
+_EXPORTER = None
+
+
+def _html_exporter():
+    """One nbconvert exporter per process (building one loads its templates: slow)."""
+    global _EXPORTER
+    if _EXPORTER is None:
+        from nbconvert import HTMLExporter
+
+        _EXPORTER = HTMLExporter(template_name="classic")
+    return _EXPORTER
 
 
 # --- the batch ------------------------------------------------------------------------------
