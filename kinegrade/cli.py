@@ -244,6 +244,27 @@ def _cmd_nb_grade(args):
     return 0
 
 
+def _cmd_exam(args):
+    from .documents import write_exam
+    from .problems.spec import load_spec
+
+    r = write_exam(load_spec(args.spec), args.versions, args.out, pdf=not args.no_pdf)
+    print(f"wrote {r['versions']} exam version(s) under {r['out']} (exam.tex, key.tex per version; versions.csv)")
+    print("PDFs built." if r["pdf"] else f"No PDFs: {r['message']}")
+    return 0
+
+
+def _cmd_key(args):
+    from .documents import write_keys
+    from .nbassign import read_roster
+    from .problems.spec import load_spec
+
+    students = read_roster(args.roster) if args.roster else ["variant-1"]
+    r = write_keys(load_spec(args.spec), students, args.out)
+    print(f"wrote {r['keys']} answer key(s) (HTML with MathML, Markdown, LaTeX) and {r['out']}/index.html")
+    return 0
+
+
 def _print_steps(steps):
     for s in steps:
         value = s.value
@@ -327,6 +348,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--cell-timeout", type=float, default=30.0, help="seconds per cell")
     p.add_argument("--rerun", action="store_true", help="grade again students already in results.jsonl")
     p.set_defaults(func=_cmd_nb_grade)
+
+    p = sub.add_parser("exam", help="printable exam versions with answer keys (LaTeX, PDF)")
+    p.add_argument("spec", metavar="SPEC")
+    p.add_argument("--versions", type=int, default=1)
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--no-pdf", action="store_true", help="write the .tex files only")
+    p.set_defaults(func=_cmd_exam)
+
+    p = sub.add_parser("key", help="answer keys with worked steps (HTML, Markdown, LaTeX)")
+    p.add_argument("spec", metavar="SPEC")
+    p.add_argument("--roster", metavar="ROSTER.csv", help="one key per student (default: one variant)")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.set_defaults(func=_cmd_key)
 
     p = sub.add_parser("demo", help="write a complete sample course")
     p.add_argument("out", nargs="?", default="kinegrade-demo", metavar="OUT")

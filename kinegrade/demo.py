@@ -28,6 +28,12 @@ def write_demo(out) -> dict:
 
     nb_spec = load_spec(example_spec_path("jacobians"))
     notebooks = assign(nb_spec, SAMPLE_ROSTER, out / "notebooks")
+    from .documents import write_exam, write_keys
+
+    exam = write_exam(spec, 2, out / "exam")
+    write_keys(spec, [SAMPLE_STUDENT], out / "keys")
     return {"problem set": md, "instances": out / "problems" / "all.json",
             "PrairieLearn course": f"{course.course} ({len(course.questions)} questions; `kinegrade pl-test` runs them)",
-            "notebooks": f"{notebooks['students'].parent} ({len(SAMPLE_ROSTER)} students; `kinegrade notebooks grade` grades them)"}
+            "notebooks": f"{notebooks['students'].parent} ({len(SAMPLE_ROSTER)} students; `kinegrade notebooks grade` grades them)",
+            "exam": f"{exam['out']} (2 versions; {'PDFs built' if exam['pdf'] else exam['message']})",
+            "keys": out / "keys" / "index.html"}

@@ -66,11 +66,16 @@ def typed(a) -> str:
 _MATH = re.compile(r"(\$\$.+?\$\$|\$[^$]+?\$)", re.S)
 
 
-def _inline(text: str) -> str:
+def _mathjax(tex: str) -> str:
+    """Math left for MathJax to render (PrairieLearn), escaped for HTML only."""
+    return html.escape(tex, quote=False)
+
+
+def _inline(text: str, math=_mathjax) -> str:
     out = []
     for k, chunk in enumerate(_MATH.split(text)):
-        if k % 2:  # math: left to MathJax, escaped for HTML only
-            out.append(html.escape(chunk, quote=False))
+        if k % 2:
+            out.append(math(chunk))
             continue
         chunk = html.escape(chunk, quote=False)
         chunk = re.sub(r"`([^`]+)`", r"<code>\1</code>", chunk)
@@ -80,8 +85,10 @@ def _inline(text: str) -> str:
     return "".join(out)
 
 
-def markdown_html(md: str) -> str:
-    """The Markdown of a statement (paragraphs, lists, tables, code, bold) as HTML; math kept for MathJax.
+def markdown_html(md: str, math=_mathjax) -> str:
+    """The Markdown of a statement (paragraphs, lists, tables, code, bold) as HTML.
+
+    ``math`` renders each ``$...$`` / ``$$...$$`` span (default: kept for MathJax).
 
     Examples
     --------
@@ -93,20 +100,20 @@ def markdown_html(md: str) -> str:
     for block in blocks:
         lines = block.splitlines()
         if all(ln.lstrip().startswith("- ") for ln in lines):
-            out.append("<ul>" + "".join(f"<li>{_inline(ln.lstrip()[2:])}</li>" for ln in lines) + "</ul>")
+            out.append("<ul>" + "".join(f"<li>{_inline(ln.lstrip()[2:], math)}</li>" for ln in lines) + "</ul>")
         elif all(re.match(r"\s*\d+\. ", ln) for ln in lines):
-            items = [_inline(re.sub(r"^\s*\d+\. ", "", ln)) for ln in lines]
+            items = [_inline(re.sub(r"^\s*\d+\. ", "", ln), math) for ln in lines]
             out.append("<ol>" + "".join(f"<li>{item}</li>" for item in items) + "</ol>")
         elif all(ln.strip().startswith("|") for ln in lines) and len(lines) >= 2:
             cells = [[c.strip() for c in ln.strip().strip("|").split("|")] for ln in lines if not re.match(r"\s*\|[-\s|]+\|\s*$", ln)]
             head, *body = cells
-            table = "<table class='table table-sm table-bordered' style='width:auto'><thead><tr>" + "".join(f"<th>{_inline(c)}</th>" for c in head) + "</tr></thead><tbody>"
-            table += "".join("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in row) + "</tr>" for row in body) + "</tbody></table>"
+            table = "<table class='table table-sm table-bordered' style='width:auto'><thead><tr>" + "".join(f"<th>{_inline(c, math)}</th>" for c in head) + "</tr></thead><tbody>"
+            table += "".join("<tr>" + "".join(f"<td>{_inline(c, math)}</td>" for c in row) + "</tr>" for row in body) + "</tbody></table>"
             out.append(table)
         elif block.startswith("$$") and block.endswith("$$"):
-            out.append(f"<p>{html.escape(block, quote=False)}</p>")
+            out.append(f"<p>{math(block)}</p>")
         else:
-            out.append(f"<p>{_inline(' '.join(ln.strip() for ln in lines))}</p>")
+            out.append(f"<p>{_inline(' '.join(ln.strip() for ln in lines), math)}</p>")
     return "\n".join(out)
 
 

@@ -66,7 +66,7 @@ def _is_planar(kinds, locs, axes, M):
 
 
 def render_robot(robot: dict, fmt="svg", labels=True) -> bytes:
-    """The home-pose drawing of ``robot`` (a ``Robot.to_dict()``) as SVG or PNG bytes.
+    """The home-pose drawing of ``robot`` (a ``Robot.to_dict()``) as SVG, PNG or PDF bytes.
 
     Examples
     --------
@@ -154,8 +154,10 @@ def render_robot(robot: dict, fmt="svg", labels=True) -> bytes:
         fig.savefig(buf, format="svg", metadata={"Date": None})
     elif fmt == "png":
         fig.savefig(buf, format="png", metadata={"Software": None})
+    elif fmt == "pdf":
+        fig.savefig(buf, format="pdf", metadata={"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None})
     else:
-        raise ValueError(f"fmt: expected 'svg' or 'png'; got {fmt!r}")
+        raise ValueError(f"fmt: expected 'svg', 'png' or 'pdf'; got {fmt!r}")
     return buf.getvalue()
 
 

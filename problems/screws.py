@@ -74,7 +74,7 @@ def twist_matrix_problem(rng, hand):
               [Mistake("transposed", ref.twist_matrix(np.r_[-V1[:3], V1[3:]]), "The upper-left block is [ω] = [[0, −ω3, ω2], [ω3, 0, −ω1], [−ω2, ω1, 0]]; yours is its transpose."),
                Mistake("twist-order-swapped", ref.twist_matrix(np.r_[V1[3:], V1[:3]]))])
     p2 = part("V", "(b) $\\mathcal V'$, a 6×1 column", "twist", V2, twist_mistakes(V2))
-    steps = [Step("(a) [ω] from ω and v in the last column", r"[\mathcal V] = \begin{bmatrix}[\omega] & v \\ 0 & 0\end{bmatrix} = %s" % tex(M1)),
+    steps = [Step("(a) [ω] from ω and v in the last column", r"[\mathcal V] = \begin{bmatrix}{[\omega]} & v \\ 0 & 0\end{bmatrix} = %s" % tex(M1)),
              Step("(b) read ω from the skew block and v from the last column", r"\mathcal V' = %s" % tex(V2))]
     return Draft({"V": V1.tolist(), "V_mat": M2.tolist()}, statement, [p1, p2], steps)
 
@@ -159,7 +159,7 @@ def adjoint_twist(rng, hand):
     V_s, V_b2 = Ad @ V_b, Ad_inv @ V_s2
     statement = (f"The body frame is at $T_{{sb}} = {tex(T_sb)}$.\n\n(a) A body twist is $\\mathcal V_b = {tex(V_b)}$. "
                  f"Find the spatial twist $\\mathcal V_s$.\n\n(b) Another motion has spatial twist $\\mathcal V_s' = {tex(V_s2)}$. "
-                 f"Find its body twist $\\mathcal V_b'$.\n\nUse $[\\mathrm{{Ad}}_T] = \\begin{{bmatrix}} R & 0 \\\\ [p]R & R\\end{{bmatrix}}$. {CONVENTION_NOTE}")
+                 f"Find its body twist $\\mathcal V_b'$.\n\nUse $[\\mathrm{{Ad}}_T] = \\begin{{bmatrix}} R & 0 \\\\ {{[p]}}R & R\\end{{bmatrix}}$. {CONVENTION_NOTE}")
     parts = [part("V_s", "(a) $\\mathcal V_s$", "twist", V_s, twist_mistakes(V_s, Ad_inv @ V_b)),
              part("V_b", "(b) $\\mathcal V_b'$", "twist", V_b2, twist_mistakes(V_b2, Ad @ V_s2))]
     steps = [Step("The adjoint of T_sb", r"[\mathrm{Ad}_{T_{sb}}] = %s" % tex(Ad)),

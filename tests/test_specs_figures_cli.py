@@ -88,6 +88,7 @@ def test_figures_are_deterministic_and_drawn_for_robot_problems():
     for name in NAMED:
         svg = render_robot(named_robot(name).to_dict(), "svg")
         assert svg.startswith(b"<?xml") and svg == render_robot(named_robot(name).to_dict(), "svg")
+        assert render_robot(named_robot(name).to_dict(), "pdf") == render_robot(named_robot(name).to_dict(), "pdf")
         png = render_robot(named_robot(name).to_dict(), "png")
         assert png[:8] == b"\x89PNG\r\n\x1a\n"
     for t in problems.types():
