@@ -16,6 +16,7 @@ from __future__ import annotations
 import csv
 import html
 import io
+import os
 import re
 import shutil
 import subprocess
@@ -31,7 +32,8 @@ from .problems.spec import Spec, instances_for
 from .problemset import atomic_write
 from .reference.steps import latex_matrix, latex_number
 
-PREAMBLE = r"""\documentclass[11pt]{article}
+PREAMBLE = r"""\pdftrailerid{}
+\documentclass[11pt]{article}
 \usepackage[a4paper,margin=2cm]{geometry}
 \usepackage[T1]{fontenc}
 \usepackage{amsmath,amssymb}
@@ -214,7 +216,9 @@ def build_pdf(tex_path: Path) -> BuildResult:
         return BuildResult(tex_path, None, "latexmk is not installed: wrote the .tex only (install a TeX distribution, e.g. "
                                             "Debian's latexmk and texlive-latex-extra, to get PDFs)")
     cmd = [latexmk, "-pdf", "-interaction=nonstopmode", "-halt-on-error", "-file-line-error", tex_path.name]
-    r = subprocess.run(cmd, cwd=tex_path.parent, capture_output=True, text=True, timeout=600)
+    # Reproducible PDFs: a fixed date for pdfTeX's timestamps (and no trailer ID, set in the preamble).
+    env = dict(os.environ, SOURCE_DATE_EPOCH="1700000000", FORCE_SOURCE_DATE="1")
+    r = subprocess.run(cmd, cwd=tex_path.parent, capture_output=True, text=True, timeout=600, env=env)
     pdf = tex_path.with_suffix(".pdf")
     if r.returncode != 0 or not pdf.exists():
         log = tex_path.with_suffix(".log")

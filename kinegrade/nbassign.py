@@ -136,6 +136,8 @@ def student_notebook(spec: Spec, student: str, instances, solution=False):
         if solution:
             steps = "\n".join(f"1. {s.title}: $${s.latex}$$" for s in inst.steps)
             nb.cells.append(new_markdown_cell(f"### Worked solution\n\n{steps}"))
+    for k, cell in enumerate(nb.cells):  # nbformat draws random ids; ours are stable, so the output is reproducible
+        cell.id = f"cell-{k}"
     nbformat.validate(nb)
     return nb
 
@@ -176,5 +178,6 @@ def _execute_trusted(nb, ikin: bytes):
 
     with tempfile.TemporaryDirectory() as tmp:
         Path(tmp, "ikin_api.py").write_bytes(ikin)
-        NotebookClient(nb, timeout=120, kernel_name="python3", resources={"metadata": {"path": tmp}}).execute()
+        NotebookClient(nb, timeout=120, kernel_name="python3", record_timing=False,
+                       resources={"metadata": {"path": tmp}}).execute()
     return nb

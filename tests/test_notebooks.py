@@ -175,18 +175,23 @@ def test_a_rerun_resumes_without_regrading(graded, tmp_path):
 
 def test_kill_9_loses_no_finished_row_and_duplicates_none(graded, tmp_path):
     out = tmp_path / "out"
-    cmd = [sys.executable, "-m", "kinegrade", "notebooks", "grade", str(graded["subs"]), "--key", str(graded["paths"]["key"]),
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    batch = ["right", "missing", "tamper", "syntax", "exit", "wrongtype"]
+    for sid in batch:
+        (subs / f"{sid}.ipynb").write_bytes((graded["subs"] / f"{sid}.ipynb").read_bytes())
+    cmd = [sys.executable, "-m", "kinegrade", "notebooks", "grade", str(subs), "--key", str(graded["paths"]["key"]),
            "--out", str(out), "--jobs", "1", "--cell-timeout", "3", "--timeout", "40"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     results = out / "results.jsonl"
     deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and (not results.exists() or len(results.read_text().splitlines()) < 4):
+    while time.monotonic() < deadline and (not results.exists() or len(results.read_text().splitlines()) < len(ROSTER) - len(batch) + 2):
         time.sleep(0.2)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     finished = {json.loads(l)["student"]: l for l in results.read_text().splitlines() if l.strip()}
-    assert len(finished) >= 4
-    assert main(["notebooks", "grade", str(graded["subs"]), "--key", str(graded["paths"]["key"]), "--out", str(out),
+    assert len(finished) >= len(ROSTER) - len(batch) + 2  # the missing-submission rows and at least two graded ones
+    assert main(["notebooks", "grade", str(subs), "--key", str(graded["paths"]["key"]), "--out", str(out),
                  "--jobs", "2", "--cell-timeout", "3", "--timeout", "40"]) == 0
     lines = results.read_text().splitlines()
     students = [json.loads(l)["student"] for l in lines]

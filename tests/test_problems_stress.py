@@ -309,7 +309,7 @@ def check_ik_spherical_wrist(i, p):
 
 def check_workspace_planar(i, p):
     l = np.array(i.figure["robot"]["link_lengths"])
-    grid = np.linspace(-np.pi, np.pi, 361)
+    grid = np.linspace(-np.pi, np.pi, 181)  # 2° steps; θ2 = 0 and π (the extremes of reach) are on the grid
     q = np.array(np.meshgrid(*[grid] * len(l), indexing="ij")).reshape(len(l), -1)
     if len(l) == 3:
         q = q[:, ::7]
