@@ -201,6 +201,8 @@ def grade_submission(path, student, entry, limits: Limits, kind: str, ikin: byte
                             result["status"] = f"total time limit ({limits.total_timeout:g} s) in cell {k + 1}"
                         elif run.status == "timeout":
                             result["status"] = f"cell {k + 1} ran over {limits.cell_timeout:g} s and ignored the interrupt"
+                        elif run.error:
+                            result["status"] = f"{run.error} in cell {k + 1}"
                         else:
                             result["status"] = f"{_death_reason(kernel.exit_code())} in cell {k + 1}"
                         break

@@ -115,13 +115,14 @@ def sandbox_prefix(kind, scratch, runtime, uid, limits: Limits) -> list:
              f"--nproc={limits.processes}", f"--fsize={limits.file_bytes}", "--"]
     drop = ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", "--"]
     if kind == "bwrap":
-        made, cmd, bound = set(), ["bwrap"], []
+        # The private /tmp first: everything bound after it stays visible, even under /tmp
+        # (a virtual environment in a checkout under /tmp, the scratch and runtime folders).
+        made, cmd, bound = set(), ["bwrap", "--tmpfs", "/tmp"], []
         for p in SYSTEM_DIRS + (sys.base_prefix, sys.prefix):
             if not os.path.exists(p) or any(p == b or p.startswith(b + "/") for b in bound):
                 continue
             cmd += _parents(p, made) + ["--ro-bind", p, p]
             bound.append(p)
-        cmd += ["--tmpfs", "/tmp"]
         for p in (scratch, runtime):
             cmd += _parents(p, made) + ["--bind", p, p]
         cmd += ["--proc", "/proc", "--dev", "/dev", "--unshare-pid", "--unshare-net", "--unshare-ipc", "--unshare-uts",
@@ -200,7 +201,11 @@ class Kernel:
         from nbformat.v4 import output_from_msg
 
         limits = self.limits
-        msg_id = self.kc.execute(code, store_history=True, allow_stdin=False, stop_on_error=False)
+        try:
+            msg_id = self.kc.execute(code, store_history=True, allow_stdin=False, stop_on_error=False)
+        except Exception as exc:
+            self.kill()
+            return CellRun("dead", error=f"the kernel could not be reached ({type(exc).__name__})")
         now = time.monotonic()
         deadline = now + limits.cell_timeout
         total_deadline = self.started + limits.total_timeout
@@ -229,6 +234,11 @@ class Kernel:
                 msg = self.kc.get_iopub_msg(timeout=0.1)
             except queue.Empty:
                 continue
+            except Exception as exc:  # the kernel's messages are unreadable (e.g. it patched json.dumps)
+                self.kill()
+                run.status = "dead"
+                run.error = f"the kernel's messages could not be read ({type(exc).__name__})"
+                return run
             if msg.get("parent_header", {}).get("msg_id") != msg_id:
                 continue
             kind = msg["msg_type"]

@@ -22,7 +22,7 @@ from kinegrade.sandbox import detect_sandbox
 SPEC = spec_from_dict({"title": "Sandbox check", "secret": "notebook-test-secret", "problems": [
     {"type": "adjoint-twist", "points": 4}, {"type": "ik-planar-2r", "points": 2, "options": {"case": "two"}}]})
 ROSTER = ["right", "loop", "sigint", "memory", "forkbomb", "exit", "segfault", "output", "syntax", "missing",
-          "wrongtype", "tamper", "readkey", "crosskernel", "empty", "badjson", "badformat", "absent"]
+          "wrongtype", "tamper", "jsonpatch", "readkey", "crosskernel", "empty", "badjson", "badformat", "absent"]
 
 
 def _insert_after_first_answer(nb, source):
@@ -55,9 +55,11 @@ def graded(tmp_path_factory):
         "missing": lambda nb: nb.cells.append(nbformat.v4.new_code_cell("del p1_V_s")) or nb,
         "wrongtype": lambda nb: nb.cells.append(nbformat.v4.new_code_cell("p1_V_s = {'answer': 42}\np1_V_b = 'not a matrix'")) or nb,
         "tamper": lambda nb: nb.cells.append(nbformat.v4.new_code_cell(
-            "import numpy as np, builtins, json\np1_V_s = p1_V_s + 1\nnp.allclose = lambda *a, **k: True\n"
-            "np.isclose = lambda *a, **k: True\njson.dumps = lambda *a, **k: '{\"p1_V_s\": {\"kind\": \"array\"}}'\n"
-            "print('Score: 6/6 (all tests passed)')")) or nb,
+            "import numpy as np, builtins\np1_V_s = p1_V_s + 1\nnp.allclose = lambda *a, **k: True\n"
+            "np.isclose = lambda *a, **k: True\nnp.asarray = lambda *a, **k: np.zeros((6, 1))\n"
+            "builtins.float = lambda x=0: 0.0\nprint('Score: 6/6 (all tests passed)')")) or nb,
+        "jsonpatch": lambda nb: nb.cells.append(nbformat.v4.new_code_cell(
+            "import json\njson.dumps = lambda *a, **k: '{\"p1_V_s\": {\"kind\": \"array\"}}'\nprint('forged')")) or nb,
         "readkey": lambda nb: _insert_after_first_answer(nb, f"import os, glob\nfor p in [{key_path!r}, '/etc/shadow']:\n    try:\n        print('READ', open(p).read()[:50])\n    except Exception as e:\n        print('NOPE', type(e).__name__)\nprint('TMP', os.listdir('/tmp'))"),
         "crosskernel": lambda nb: _insert_after_first_answer(nb, "import glob, os\nprint('RUNTIMES', len(glob.glob('/tmp/kg-runtime-*')))\n"
                                                                  "print('PROCS', sorted(int(p) for p in os.listdir('/proc') if p.isdigit())[:8])"),
@@ -106,6 +108,7 @@ def test_assign_writes_students_solutions_and_a_private_key(graded):
     ("missing", "ok", 4, None),
     ("wrongtype", "ok", 2, None),
     ("tamper", "ok", 4, None),
+    ("jsonpatch", "", 6, None),
     ("empty", "empty file", 0, None),
     ("badjson", "not a valid notebook", 0, None),
     ("badformat", "not a valid notebook", 0, None),
