@@ -149,8 +149,10 @@ def test_the_key_and_other_kernels_are_out_of_reach(graded):
         cross = (graded["out"] / "feedback" / "crosskernel.html").read_text()
         assert "RUNTIMES 1" in cross  # its own runtime directory only; the concurrent kernel's is not in its view
         assert "PROCS [1, 2" in cross  # its own PID namespace: only the sandbox's processes
-    leftover = subprocess.run(["pgrep", "-f", "ipykernel_launcher"], capture_output=True, text=True).stdout.split()
-    assert leftover == [] or all(int(p) == os.getpid() for p in leftover)
+    # No orphans: a kernel still running after its grading finished would have lost its runtime folder.
+    listing = subprocess.run(["pgrep", "-af", "ipykernel_launcher"], capture_output=True, text=True).stdout.splitlines()
+    orphans = [line for line in listing if " -f " in line and not Path(line.split(" -f ")[1].split()[0]).parent.exists()]
+    assert orphans == [], orphans
 
 
 def test_outputs(graded):
