@@ -23,8 +23,6 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from .plruntime import markdown_html
 from .problems.figures import render_instance
 from .problems.model import Instance

@@ -93,11 +93,6 @@ def jacobian_mistakes(J, J_other_frame=None, J_geometric=None) -> list:
     return out
 
 
-def angle_mistakes(theta) -> list:
-    theta = column(theta)
-    return [Mistake("degrees", np.degrees(theta))] if np.abs(theta).max() > 0.05 else []
-
-
 def robot_text(robot, frame_names=True) -> str:
     """A robot's joints as the seeds describe them: type, axis ŝ and a point q in {s}."""
     lines = []
@@ -130,10 +125,6 @@ def dh_text(dh, joints, convention, degrees=True) -> str:
     name = "standard (Denavit–Hartenberg, $R_z(\\theta) T_z(d) T_x(a) R_x(\\alpha)$)" if convention == "standard" \
         else "modified (Craig, $R_x(\\alpha_{i-1}) T_x(a_{i-1}) R_z(\\theta_i) T_z(d_i)$)"
     return f"DH table, {name} convention:\n\n" + "\n".join(rows)
-
-
-def steps_of(ref_steps) -> list:
-    return list(ref_steps)
 
 
 def figure_of(robot) -> dict:

@@ -56,7 +56,7 @@ def static_torques(rng, robot):
     else:
         rb = hand_robot(rng, None, 3)
         q = nice_theta(rng, rb)
-        S, B, M = rb.screws_space(), rb.screws_body(), rb.M
+        S, B = rb.screws_space(), rb.screws_body()
         J_s, J_b = ref.jacobian_space(S, q), ref.jacobian_body(B, q)
         F_s = rng.integers(-3, 4, 6).astype(float)
         if np.abs(F_s).max() == 0:

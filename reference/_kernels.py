@@ -210,11 +210,6 @@ def twist_log6(A):
     return tuple(x * theta for x in S)
 
 
-def exps(screws, theta):
-    """The list of e^{[S_i]θ_i} for screw 6-tuples ``screws`` and floats ``theta``."""
-    return [exp6(s[0], s[1], s[2], s[3], s[4], s[5], t) for s, t in zip(screws, theta)]
-
-
 def fk_space(screws, M, theta, sqrt=sqrt, sin=sin, cos=cos):
     """e^{[S1]θ1} ⋯ e^{[Sn]θn} M, as 16 floats of the 4×4 matrix (row-major).
 
