@@ -23,7 +23,7 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
-from .plruntime import markdown_html
+from .plruntime import markdown_blocks, markdown_html
 from .problems.figures import render_instance
 from .problems.model import Instance
 from .problems.spec import Spec, instances_for
@@ -117,23 +117,18 @@ def markdown_latex(md: str) -> str:
     >>> markdown_latex("Find $T_{sb}$ for `robot_1`:\\n\\n- a\\n- b")
     'Find $T_{sb}$ for \\\\texttt{robot\\\\_1}:\\n\\n\\\\begin{itemize}\\n\\\\item a\\n\\\\item b\\n\\\\end{itemize}'
     """
-    blocks = re.split(r"\n\s*\n", md.strip())
     out = []
-    for block in blocks:
-        lines = block.splitlines()
-        if all(ln.lstrip().startswith("- ") for ln in lines):
-            out.append("\\begin{itemize}\n" + "\n".join(r"\item " + _tex_inline(ln.lstrip()[2:]) for ln in lines) + "\n\\end{itemize}")
-        elif all(re.match(r"\s*\d+\. ", ln) for ln in lines):
-            out.append("\\begin{enumerate}\n" + "\n".join(r"\item " + _tex_inline(re.sub(r"^\s*\d+\. ", "", ln)) for ln in lines) + "\n\\end{enumerate}")
-        elif all(ln.strip().startswith("|") for ln in lines) and len(lines) >= 2:
-            rows = [[c.strip() for c in ln.strip().strip("|").split("|")] for ln in lines if not re.match(r"\s*\|[-\s|]+\|\s*$", ln)]
-            cols = len(rows[0])
-            body = " \\\\ \\hline\n".join(" & ".join(_tex_inline(c) for c in r) for r in rows)
-            out.append("\\begin{center}\\small\\begin{tabular}{|" + "c|" * cols + "}\\hline\n" + body + " \\\\ \\hline\n\\end{tabular}\\end{center}")
-        elif block.startswith("$$") and block.endswith("$$"):
-            out.append(_fit(block.strip("$")))
+    for kind, body in markdown_blocks(md):
+        if kind in ("ul", "ol"):
+            env = "itemize" if kind == "ul" else "enumerate"
+            out.append(f"\\begin{{{env}}}\n" + "\n".join(r"\item " + _tex_inline(item) for item in body) + f"\n\\end{{{env}}}")
+        elif kind == "table":
+            rows = " \\\\ \\hline\n".join(" & ".join(_tex_inline(c) for c in r) for r in body)
+            out.append("\\begin{center}\\small\\begin{tabular}{|" + "c|" * len(body[0]) + "}\\hline\n" + rows + " \\\\ \\hline\n\\end{tabular}\\end{center}")
+        elif kind == "math":
+            out.append(_fit(body.strip("$")))
         else:
-            out.append(_tex_inline(" ".join(ln.strip() for ln in lines)))
+            out.append(_tex_inline(body))
     return "\n\n".join(out)
 
 

@@ -85,6 +85,28 @@ def _inline(text: str, math=_mathjax) -> str:
     return "".join(out)
 
 
+def markdown_blocks(md: str) -> list:
+    """The blocks of a statement: ("ul" | "ol", items), ("table", rows), ("math", tex) or ("p", text).
+
+    The one Markdown reader behind the HTML (here) and LaTeX (kinegrade.documents) renderers.
+    """
+    blocks = []
+    for block in re.split(r"\n\s*\n", md.strip()):
+        lines = block.splitlines()
+        if all(ln.lstrip().startswith("- ") for ln in lines):
+            blocks.append(("ul", [ln.lstrip()[2:] for ln in lines]))
+        elif all(re.match(r"\s*\d+\. ", ln) for ln in lines):
+            blocks.append(("ol", [re.sub(r"^\s*\d+\. ", "", ln) for ln in lines]))
+        elif all(ln.strip().startswith("|") for ln in lines) and len(lines) >= 2:
+            rows = [[c.strip() for c in ln.strip().strip("|").split("|")] for ln in lines if not re.match(r"\s*\|[-\s|]+\|\s*$", ln)]
+            blocks.append(("table", rows))
+        elif block.startswith("$$") and block.endswith("$$"):
+            blocks.append(("math", block))
+        else:
+            blocks.append(("p", " ".join(ln.strip() for ln in lines)))
+    return blocks
+
+
 def markdown_html(md: str, math=_mathjax) -> str:
     """The Markdown of a statement (paragraphs, lists, tables, code, bold) as HTML.
 
@@ -95,25 +117,19 @@ def markdown_html(md: str, math=_mathjax) -> str:
     >>> markdown_html("Find $T_{sb}$:\\n\\n- a `x`\\n- b")
     '<p>Find $T_{sb}$:</p>\\n<ul><li>a <code>x</code></li><li>b</li></ul>'
     """
-    blocks = re.split(r"\n\s*\n", md.strip())
     out = []
-    for block in blocks:
-        lines = block.splitlines()
-        if all(ln.lstrip().startswith("- ") for ln in lines):
-            out.append("<ul>" + "".join(f"<li>{_inline(ln.lstrip()[2:], math)}</li>" for ln in lines) + "</ul>")
-        elif all(re.match(r"\s*\d+\. ", ln) for ln in lines):
-            items = [_inline(re.sub(r"^\s*\d+\. ", "", ln), math) for ln in lines]
-            out.append("<ol>" + "".join(f"<li>{item}</li>" for item in items) + "</ol>")
-        elif all(ln.strip().startswith("|") for ln in lines) and len(lines) >= 2:
-            cells = [[c.strip() for c in ln.strip().strip("|").split("|")] for ln in lines if not re.match(r"\s*\|[-\s|]+\|\s*$", ln)]
-            head, *body = cells
+    for kind, body in markdown_blocks(md):
+        if kind in ("ul", "ol"):
+            out.append(f"<{kind}>" + "".join(f"<li>{_inline(item, math)}</li>" for item in body) + f"</{kind}>")
+        elif kind == "table":
+            head, *rows = body
             table = "<table class='table table-sm table-bordered' style='width:auto'><thead><tr>" + "".join(f"<th>{_inline(c, math)}</th>" for c in head) + "</tr></thead><tbody>"
-            table += "".join("<tr>" + "".join(f"<td>{_inline(c, math)}</td>" for c in row) + "</tr>" for row in body) + "</tbody></table>"
+            table += "".join("<tr>" + "".join(f"<td>{_inline(c, math)}</td>" for c in row) + "</tr>" for row in rows) + "</tbody></table>"
             out.append(table)
-        elif block.startswith("$$") and block.endswith("$$"):
-            out.append(f"<p>{math(block)}</p>")
+        elif kind == "math":
+            out.append(f"<p>{math(body)}</p>")
         else:
-            out.append(f"<p>{_inline(' '.join(ln.strip() for ln in lines), math)}</p>")
+            out.append(f"<p>{_inline(body, math)}</p>")
     return "\n".join(out)
 
 

@@ -280,19 +280,16 @@ def transform_tuple(name: str, T):
 
 def angle_list(name: str, theta, n: int) -> list:
     """``as_angles`` as a list of Python floats."""
-    try:
-        arr = np.asarray(theta, dtype=float)
-    except (TypeError, ValueError):
-        arr = None
-    if arr is not None and arr.size == n and (arr.ndim == 1 or (arr.ndim == 2 and 1 in arr.shape)):
-        values = arr.reshape(-1).tolist()
-        if isfinite(sum(values)):
-            return values
-    return as_angles(name, theta, n).tolist()
+    return _float_list(name, theta, n, as_angles)
 
 
 def vector_list(name: str, x, size: int) -> list:
     """``as_vector`` with a known size, as a list of Python floats."""
+    return _float_list(name, x, size, as_vector)
+
+
+def _float_list(name, x, size, slow):
+    """A flat list of ``size`` finite floats (1-D, a row or a column), else ``slow`` words the error."""
     try:
         arr = np.asarray(x, dtype=float)
     except (TypeError, ValueError):
@@ -301,4 +298,4 @@ def vector_list(name: str, x, size: int) -> list:
         values = arr.reshape(-1).tolist()
         if isfinite(sum(values)):
             return values
-    return as_vector(name, x, size).tolist()
+    return slow(name, x, size).tolist()
