@@ -11,11 +11,7 @@ from ._build import CONVENTION_NOTE, dh_text, figure_of, home_text, num, part, r
 from .model import Mistake, Tolerance
 from .poe import pick_robot
 from .registry import Draft, IllPosed, Option, register
-from .robots import named_robot, nice_theta, planar_2r, planar_3r, random_dh_robot
-
-
-def _links(rng, k):
-    return tuple(float(x) for x in rng.choice([0.5, 1.0, 1.5, 2.0], k))
+from .robots import named_robot, nearest_transform, nice_link_lengths, nice_theta, planar_2r, planar_3r, random_dh_robot
 
 
 def ik_check(robot, T_target, position_only=False, planar=False):
@@ -31,14 +27,6 @@ def ik_check(robot, T_target, position_only=False, planar=False):
     }
 
 
-def _project(T):
-    """The displayed (rounded) transform with its rotation projected onto SO(3)."""
-    T = np.array(T, dtype=float)
-    U, _, Vt = np.linalg.svd(T[:3, :3])
-    T[:3, :3] = U @ Vt
-    return T
-
-
 @register("ik-numerical", "Newton–Raphson inverse kinematics", "inverse kinematics",
           {"robot": Option("random", ("random", "general", "seed-prpr", "seed-ik-workspace")),
            "frame": Option("body", ("body", "space")), "n": Option(3, (2, 3, 4, 5, 6), kind=int), "joints": Option("", kind=str)})
@@ -48,7 +36,7 @@ def ik_numerical(rng, robot, frame, n, joints):
     S, B, M = rb.screws_space(), rb.screws_body(), rb.M
     true = nice_theta(rng, rb, hand)
     T_shown = np.round(ref.fk_space(S, M, true), 4) + 0.0
-    T = _project(T_shown)
+    T = nearest_transform(T_shown)
     theta0 = np.round(true + rng.uniform(-0.3, 0.3, rb.n), 1) + 0.0
     solve = ref.ik_body(B, M, T, theta0, 1e-3, 1e-3) if frame == "body" else ref.ik_space(S, M, T, theta0, 1e-3, 1e-3)
     if not solve.success or solve.iterations < 2:
@@ -84,7 +72,7 @@ def _count_and_set(sols, n, check, count_prompt="How many solutions are there?")
           {"case": Option("any", ("two", "one", "none", "any"))})
 def ik_planar_2r(rng, case):
     """Both elbow branches; targets with 0, 1 or 2 solutions."""
-    l = _links(rng, 2)
+    l = nice_link_lengths(rng, 2)
     rb = planar_2r(*l)
     if case == "any":
         case = ("two", "two", "one", "none")[rng.integers(4)]
@@ -121,7 +109,7 @@ def ik_planar_2r(rng, case):
 @register("ik-planar-3r", "Analytic IK of a planar 3R arm", "inverse kinematics", {})
 def ik_planar_3r(rng):
     """(θ1, θ2, θ3) for a tool pose (x, y, φ): wrist point, then 2R, then θ3 = φ − θ1 − θ2."""
-    l = _links(rng, 3)
+    l = nice_link_lengths(rng, 3)
     rb = planar_3r(*l)
     q = np.radians(rng.integers(-11, 12, 3) * 15.0)
     if abs(np.sin(q[1])) < 0.2:
@@ -165,7 +153,7 @@ def ik_spherical_wrist(rng, robot, convention):
         rb = robot_from_dh("random spherical-wrist arm", dh, "RRRRRR", convention)
     q = np.radians(rng.integers(-11, 12, 6) * 15.0)
     T_shown = np.round(ref.fk_dh(rb.dh, q, rb.joint_types, rb.convention), 4) + 0.0
-    T = _project(T_shown)
+    T = nearest_transform(T_shown)
     try:
         sols = ref.ik_spherical_wrist(rb.dh, T, rb.convention)
     except ValueError as exc:
@@ -187,7 +175,7 @@ def ik_spherical_wrist(rng, robot, convention):
 def workspace_planar(rng, robot):
     """Reachable and dexterous workspace radii; the number of IK solutions at a point."""
     if robot == "planar-2r":
-        l = _links(rng, 2)
+        l = nice_link_lengths(rng, 2)
         rb = planar_2r(*l)
         r_max, r_min = l[0] + l[1], abs(l[0] - l[1])
         r = float(np.round(rng.uniform(0, r_max + 0.5), 2))
@@ -202,7 +190,7 @@ def workspace_planar(rng, robot):
             raise IllPosed("equal links: no hole, the inner radius is 0")
         steps = [rs.Step("Reach", r"r_{max} = l_1 + l_2 = %s,\ r_{min} = |l_1 - l_2| = %s" % (num(r_max), num(r_min)))]
     else:
-        l1, l2 = _links(rng, 2)
+        l1, l2 = nice_link_lengths(rng, 2)
         l3 = float(rng.choice([0.25, 0.5]))
         if l3 >= min(l1, l2) or l1 == l2:
             raise IllPosed("no dexterous workspace, or no hole")

@@ -403,6 +403,19 @@ def nice_theta(rng, robot: Robot, hand=True) -> np.ndarray:
     raise RuntimeError("could not draw a non-zero pose")  # pragma: no cover
 
 
+def nice_link_lengths(rng, k) -> tuple:
+    """``k`` link lengths for planar arms, each 0.5, 1, 1.5 or 2."""
+    return tuple(float(x) for x in rng.choice([0.5, 1.0, 1.5, 2.0], k))
+
+
+def nearest_transform(T) -> np.ndarray:
+    """A displayed (rounded) transform with its rotation projected onto SO(3) (the nearest rotation, by SVD)."""
+    T = np.array(T, dtype=float)
+    U, _, Vt = np.linalg.svd(T[:3, :3])
+    T[:3, :3] = U @ Vt
+    return T
+
+
 def nice_degrees(rng, n, step=15) -> np.ndarray:
     """Angles that are multiples of ``step`` degrees in (−180, 180], as radians."""
     return np.radians(rng.integers(-180 // step + 1, 180 // step + 1, n) * step) + 0.0

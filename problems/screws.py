@@ -10,7 +10,7 @@ from ..reference.steps import Step
 from ._build import CONVENTION_NOTE, column, matrix_mistakes, num, part, swap_halves, tex, twist_mistakes
 from .model import Mistake
 from .registry import Draft, IllPosed, Option, register
-from .robots import AXES, AXIS_ALIGNED_ROTATIONS, nice_axis, nice_rotation, transform
+from .robots import AXES, AXIS_ALIGNED_ROTATIONS, nearest_transform, nice_axis, nice_rotation, transform
 
 HAND = Option(True, (True, False), help="hand-solvable numbers (axis-aligned, integers)")
 
@@ -127,9 +127,7 @@ def matrix_log(rng, case, hand):
     T_shown = np.round(ref.exp_twist(S, theta), 4) + 0.0
     # The key is the log of what is displayed: the rounded T with its rotation
     # projected onto SO(3) (the nearest rotation, by SVD).
-    T = T_shown.copy()
-    U, _, Vt = np.linalg.svd(T[:3, :3])
-    T[:3, :3] = U @ Vt
+    T = nearest_transform(T_shown)
     S_key, theta_key = ref.log_transform(T)
     if case != "translation" and theta_key > np.pi - 0.02:
         raise IllPosed("θ too close to π: the axis sign is ambiguous")

@@ -10,11 +10,7 @@ from ..reference import steps as rs
 from ._build import CONVENTION_NOTE, dh_text, figure_of, home_text, num, part, robot_text, tex
 from .model import Mistake
 from .registry import Draft, IllPosed, Option, register
-from .robots import hand_robot, nice_theta, robot_from_dh
-
-
-def _links(rng, k):
-    return tuple(float(x) for x in rng.choice([0.5, 1.0, 1.5, 2.0], k))
+from .robots import hand_robot, nice_link_lengths, nice_theta, robot_from_dh
 
 
 def _craig_planar(l):
@@ -31,7 +27,7 @@ def _craig_planar(l):
 def static_torques(rng, robot):
     """τ = Jᵀ F for a tip force; force propagation link to link (Craig) for planar arms."""
     if robot == "planar-2r":
-        l = _links(rng, 2)
+        l = nice_link_lengths(rng, 2)
         rb, tool = _craig_planar(l)
         q = np.radians(rng.integers(-11, 12, 2) * 15.0) + 0.0
         f = rng.integers(-4, 5, 2).astype(float)
@@ -77,7 +73,7 @@ def static_torques(rng, robot):
 def velocity_propagation(rng, robot):
     """ω and v link by link (Craig); the tip velocity in the tip frame and in the base frame."""
     k = 2 if robot == "planar-2r" else 3
-    l = _links(rng, k)
+    l = nice_link_lengths(rng, k)
     rb, tool = _craig_planar(l)
     q = np.radians(rng.integers(-11, 12, k) * 15.0) + 0.0
     qd = rng.integers(-3, 4, k) * 0.5 + 0.0

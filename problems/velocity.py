@@ -10,11 +10,7 @@ from ..reference import steps as rs
 from ._build import dh_text, figure_of, num, part, tex
 from .model import Mistake, Tolerance
 from .registry import Draft, IllPosed, Option, register
-from .robots import named_robot, planar_2r, planar_3r
-
-
-def _links(rng, k):
-    return tuple(float(x) for x in rng.choice([0.5, 1.0, 1.5, 2.0], k))
+from .robots import named_robot, nice_link_lengths, planar_2r, planar_3r
 
 
 def _planar_pose(rng, k):
@@ -30,13 +26,13 @@ def _q_deg(q):
 def joint_rates(rng, case):
     """θ̇ for a desired tip velocity: square (solve), under-actuated (drop rows), redundant (pseudo-inverse)."""
     if case == "redundant":
-        l = _links(rng, 3)
+        l = nice_link_lengths(rng, 3)
         rb, rows, labels = planar_3r(*l), [0, 1], "$(\\dot x, \\dot y)$"
     elif case == "square":
-        l = _links(rng, 3)
+        l = nice_link_lengths(rng, 3)
         rb, rows, labels = planar_3r(*l), [0, 1, 5], "$(\\dot x, \\dot y, \\omega_z)$"
     else:
-        l = _links(rng, 2)
+        l = nice_link_lengths(rng, 2)
         rb, rows, labels = planar_2r(*l), [0, 1], "$(\\dot x, \\dot y)$ (drop the rows of the uncontrolled directions)"
     q = _planar_pose(rng, rb.n)
     J = ref.jacobian_dh(rb.dh, q, rb.joint_types, "standard")
@@ -64,7 +60,7 @@ def joint_rates(rng, case):
           {"mode": Option("component", ("component", "pure"))})
 def max_tip_speed(rng, mode):
     """The fastest tip speed along a direction when every |θ̇_i| ≤ limit (seed 002, example 4)."""
-    l = _links(rng, 2)
+    l = nice_link_lengths(rng, 2)
     rb = planar_2r(*l)
     q = _planar_pose(rng, 2)
     if abs(np.sin(q[1])) < 0.2:
@@ -99,7 +95,7 @@ REASONS_PUMA = ("not singular", "wrist singularity: axes 4 and 6 line up (θ5 = 
 def singularities(rng, robot):
     """Whether a configuration is singular, and why (workspace boundary, aligned axes)."""
     if robot == "planar-2r":
-        l = _links(rng, 2)
+        l = nice_link_lengths(rng, 2)
         rb = planar_2r(*l)
         which = int(rng.integers(3))
         q = _planar_pose(rng, 2)
@@ -148,11 +144,11 @@ def singularities(rng, robot):
 def manipulability(rng, robot):
     """Yoshikawa's w = √det(JJᵀ) and the semi-axes of the velocity ellipsoid."""
     if robot == "planar-2r":
-        l = _links(rng, 2)
+        l = nice_link_lengths(rng, 2)
         rb, rows = planar_2r(*l), [0, 1]
         label = "the $(x, y)$ rows"
     else:
-        l = _links(rng, 3)
+        l = nice_link_lengths(rng, 3)
         rb, rows = planar_3r(*l), [0, 1, 5]
         label = "the $(\\dot x, \\dot y, \\omega_z)$ rows"
     q = _planar_pose(rng, rb.n)
