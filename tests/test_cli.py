@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import kinegrade
 from kinegrade.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -102,6 +103,12 @@ def test_plain_install_outside_the_source_tree(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, env=env)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "1.0"
+    # From the repository root the local kinegrade/ folder comes first on sys.path: it must
+    # still find its subpackages (the checkout and the installed copy agree).
+    here = subprocess.run([sys.executable, "-c", "import kinegrade, kinegrade.reference, kinegrade.templates; print(kinegrade.__version__)"],
+                          capture_output=True, text=True, cwd=ROOT, env=env)
+    assert here.returncode == 0, here.stderr
+    assert here.stdout.strip() == kinegrade.__version__
     for bare in ("reference", "grader", "problems", "templates"):
         assert not (target / bare).exists(), f"installed a bare top-level package {bare!r}"
     cli = subprocess.run([sys.executable, "-m", "kinegrade", "solve", str(ROBOTS / "rrp.json"), "--what", "screws"],
