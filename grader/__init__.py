@@ -8,9 +8,10 @@
 """
 
 from .analytics import summarize
-from .compare import all_ok, entries_ok
-from .grading import Grade, InstanceGrade, Key, grade, grade_instance, prepare
+from .compare import entries_ok
+from .grading import Key, grade, grade_instance, prepare
 from .parse import FormatError, Parsed, evaluate, parse_matrix
+from .results import NO_ANSWER, Grade, InstanceGrade
 
-__all__ = ["grade", "grade_instance", "prepare", "Grade", "InstanceGrade", "Key", "summarize",
-           "parse_matrix", "evaluate", "FormatError", "Parsed", "entries_ok", "all_ok"]
+__all__ = ["grade", "grade_instance", "prepare", "Grade", "InstanceGrade", "Key", "NO_ANSWER", "summarize",
+           "parse_matrix", "evaluate", "FormatError", "Parsed", "entries_ok"]

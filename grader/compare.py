@@ -38,11 +38,9 @@ def entries_ok(sub, key, mode="relabs", rtol=1e-2, atol=1e-8, digits=2) -> np.nd
     raise ValueError(f"mode: expected 'relabs', 'sigfig' or 'decdig'; got {mode!r}")
 
 
-def all_ok(sub, key, tolerance) -> bool:
-    """Whether every entry matches under a tolerance (object or dict with mode/rtol/atol/digits)."""
-    t = tolerance if isinstance(tolerance, dict) else tolerance.__dict__
-    sub = np.asarray(sub, dtype=float)
-    key = np.asarray(key, dtype=float)
-    if sub.shape != key.shape:
-        return False
-    return bool(entries_ok(sub, key, t["mode"], t["rtol"], t["atol"], t["digits"]).all())
+def values_ok(value, answer, tol, factor=1.0) -> np.ndarray:
+    """:func:`entries_ok` for a prepared tolerance tuple ``(mode, rtol, atol, digits)``, loosened by ``factor``."""
+    mode, rtol, atol, digits = tol
+    if mode == "relabs":
+        return entries_ok(value, answer, mode, rtol * factor, atol * factor, digits)
+    return entries_ok(value, answer, mode, rtol, atol, digits - (1 if factor > 1 else 0))

@@ -12,7 +12,9 @@ import sys
 import numpy as np
 
 from . import __version__
-from .solve import WHAT, format_prairielearn, load_robot, solve
+from .files import atomic_write, read_json, read_roster
+from .render.answers import typed
+from .solve import WHAT, load_robot, solve
 
 
 def _numbers(name, text, degrees=False):
@@ -25,13 +27,7 @@ def _numbers(name, text, degrees=False):
 
 
 def _matrix_file(name, path):
-    try:
-        with open(path) as fh:
-            data = json.load(fh)
-    except FileNotFoundError:
-        raise ValueError(f"{name}: no such file {path!r}") from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{name}: {path!r} is not valid JSON ({exc.msg})") from None
+    data = read_json(name, path)
     if isinstance(data, dict):
         data = data.get("T_sd", data.get("T"))
     return np.asarray(data, dtype=float)
@@ -57,9 +53,9 @@ def _cmd_solve(args):
             }
         print(json.dumps(out, indent=2))
         return 0
-    print(f"# {report.robot.name} ({report.robot.joints})")
+    print(f"# {report.robot.name} ({report.robot.joint_types})")
     for name, value in report.answers.items():
-        print(f"{name} = {format_prairielearn(value)}")
+        print(f"{name} = {typed(value, 8)}")
         if args.steps and name in report.steps:
             _print_steps(report.steps[name])
     if args.steps:
@@ -107,8 +103,8 @@ def _cmd_list(args):
 
 
 def _cmd_generate(args):
+    from .documents.problemset import instance_markdown
     from .problems import generate, problem_type
-    from .problemset import instance_markdown
 
     problem_type(args.type)
     if args.seed < 0:
@@ -136,23 +132,14 @@ def _cmd_demo(args):
     return 0
 
 
-def _load_json(name, path):
-    try:
-        with open(path, encoding="utf-8") as fh:
-            return json.load(fh)
-    except FileNotFoundError:
-        raise ValueError(f"{name}: no such file {path!r}") from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{name}: {path!r} is not valid JSON ({exc.msg} at line {exc.lineno})") from None
-
-
 def _cmd_grade_answers(args):
     import csv
 
     from .grader import grade_instance
+    from .problems.model import Instance
 
-    key = _load_json("KEY", args.key)
-    answers = _load_json("ANSWERS", args.answers)
+    key = read_json("KEY", args.key)
+    answers = read_json("ANSWERS", args.answers)
     instances = key if isinstance(key, list) else [key]
     if not instances or not all(isinstance(i, dict) and "parts" in i for i in instances):
         raise ValueError("KEY: expected instances as written by `kinegrade generate --json` (a list of objects with 'parts')")
@@ -166,18 +153,21 @@ def _cmd_grade_answers(args):
         unknown = sorted(set(ans) - {p["name"] for p in inst["parts"]})
         if unknown:
             raise ValueError(f"ANSWERS: instance {k} has no part named {unknown[0]!r}")
-        result = grade_instance(inst, {n: (v if isinstance(v, str) else json.dumps(v)) for n, v in ans.items()})
-        for name, g in result.grades.items():
-            rows.append({"instance": k, "type": inst["type"], "seed": inst["seed"], "part": name, "score": round(g.score, 4),
-                         "points": result.points[name], "diagnosis": g.diagnosis or "", "format_error": g.format_error or "",
-                         "feedback": g.feedback})
+        try:
+            instance = Instance.from_dict(inst)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"KEY: instance {k} is not an instance written by `kinegrade generate --json` ({exc})") from None
+        result = grade_instance(instance, {n: (v if isinstance(v, str) else json.dumps(v)) for n, v in ans.items()})
+        for r in result.rows():
+            rows.append({"instance": k, "type": inst["type"], "seed": inst["seed"], "part": r["part"], "score": r["score"],
+                         "points": r["points"], "diagnosis": r["diagnosis"], "format_error": r["format_error"],
+                         "feedback": r["feedback"]})
     width = max(len(r["part"]) for r in rows)
     print(f"{'#':>3}  {'part':<{width}}  {'score':>5}  {'points':>6}  diagnosis / feedback")
     for r in rows:
         print(f"{r['instance']:>3}  {r['part']:<{width}}  {r['score']:>5.2f}  {r['points']:>6.2f}  "
               f"{(r['diagnosis'] + ': ') if r['diagnosis'] else ''}{r['feedback']}")
     if args.csv:
-        from .problemset import atomic_write
         import io
 
         buf = io.StringIO()
@@ -188,8 +178,8 @@ def _cmd_grade_answers(args):
     return 0
 
 
-def _cmd_export(args):
-    from .prairielearn import export_course
+def _cmd_export_prairielearn(args):
+    from .prairielearn.export import export_course
     from .problems.spec import load_spec
 
     report = export_course(load_spec(args.spec), args.out)
@@ -203,7 +193,7 @@ def _cmd_export(args):
 
 
 def _cmd_pl_test(args):
-    from .pltest import check_course, format_table
+    from .prairielearn.tester import check_course, format_table
 
     if args.variants < 1:
         raise ValueError(f"--variants: expected a positive integer; got {args.variants}")
@@ -216,7 +206,7 @@ def _cmd_pl_test(args):
 
 
 def _cmd_nb_assign(args):
-    from .nbassign import assign, read_roster
+    from .notebooks.assign import assign
     from .problems.spec import load_spec
 
     spec = load_spec(args.spec)
@@ -227,8 +217,8 @@ def _cmd_nb_assign(args):
 
 
 def _cmd_nb_grade(args):
-    from .nbgrade import grade_notebooks
-    from .sandbox import describe_sandbox
+    from .notebooks.batch import grade_notebooks
+    from .notebooks.sandbox import describe_sandbox
 
     for name in ("timeout", "cell_timeout"):
         if getattr(args, name) <= 0:
@@ -245,7 +235,7 @@ def _cmd_nb_grade(args):
 
 
 def _cmd_exam(args):
-    from .documents import write_exam
+    from .documents.exam import write_exam
     from .problems.spec import load_spec
 
     r = write_exam(load_spec(args.spec), args.versions, args.out, pdf=not args.no_pdf)
@@ -255,20 +245,21 @@ def _cmd_exam(args):
 
 
 def _cmd_key(args):
-    from .documents import write_keys
-    from .nbassign import read_roster
+    from .documents.keys import SAMPLE, write_keys
     from .problems.spec import load_spec
 
-    students = read_roster(args.roster) if args.roster else ["variant-1"]
+    students = read_roster(args.roster) if args.roster else [SAMPLE]
     r = write_keys(load_spec(args.spec), students, args.out)
     print(f"wrote {r['keys']} answer key(s) (HTML with MathML, Markdown, LaTeX) and {r['out']}/index.html")
+    if r["removed"]:
+        print(f"removed {len(r['removed'])} key file(s) of an earlier run for students not listed now")
     return 0
 
 
 def _print_steps(steps):
     for s in steps:
         value = s.value
-        shown = format_prairielearn(np.atleast_2d(value)) if isinstance(value, np.ndarray) else ""
+        shown = typed(np.atleast_2d(value), 8) if isinstance(value, np.ndarray) else ""
         print(f"  - {s.title}: {shown}")
 
 
@@ -305,9 +296,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, required=True)
     p.add_argument("--count", type=int, default=1, help="variants with seeds SEED, SEED+1, ...")
     p.add_argument("--option", action="append", default=[], metavar="KEY=VALUE")
-    fmt = p.add_mutually_exclusive_group()
-    fmt.add_argument("--json", action="store_true", help="instances as a JSON list (the answer key)")
-    fmt.add_argument("--markdown", action="store_true", help="statements, answers and steps as Markdown (default)")
+    p.add_argument("--json", action="store_true", help="instances as a JSON list (the answer key); default: Markdown")
     p.set_defaults(func=_cmd_generate)
 
     p = sub.add_parser("grade-answers", help="grade typed answers against a key written by generate --json")
@@ -316,11 +305,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--csv", metavar="OUT", help="also write the table as CSV")
     p.set_defaults(func=_cmd_grade_answers)
 
-    p = sub.add_parser("export", help="export an assignment spec (prairielearn)")
-    p.add_argument("target", choices=["prairielearn"])
+    ex = sub.add_parser("export", help="export an assignment spec to a course platform")
+    exsub = ex.add_subparsers(dest="target", required=True, parser_class=_Parser)
+    p = exsub.add_parser("prairielearn", help="PrairieLearn questions (merged into a course, or a new one)")
     p.add_argument("spec", metavar="SPEC")
     p.add_argument("--out", required=True, metavar="COURSE_DIR")
-    p.set_defaults(func=_cmd_export)
+    p.set_defaults(func=_cmd_export_prairielearn)
 
     p = sub.add_parser("pl-test", help="run PrairieLearn questions locally as PrairieLearn does")
     p.add_argument("course", metavar="COURSE_DIR")

@@ -1,19 +1,22 @@
-"""``kinegrade demo``: a complete sample course from the default spec.
+"""``kinegrade demo``: a complete sample course from the shipped demo spec.
 
-Its layout is a contract: ``problems/`` holds instances as JSON and a Markdown
-problem set with figures and answers; later outputs (``prairielearn/``,
-``notebooks/``, ``exam/``, ``keys/``) join it as they are built.
+Its layout is a contract: ``problems/`` (instances as JSON, figures, a Markdown problem set
+with answers), ``prairielearn/`` (a course with one question per type), ``notebooks/`` (a
+three-student notebook assignment), ``exam/`` (two exam versions with keys) and ``keys/``
+(an HTML/Markdown/LaTeX key and its index).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from .prairielearn import export_course
+from .documents.exam import write_exam
+from .documents.keys import SAMPLE, write_keys
+from .documents.problemset import write_problem_set
+from .notebooks.assign import assign
+from .prairielearn.export import export_course
 from .problems.spec import example_spec_path, instances_for, load_spec
-from .problemset import write_problem_set
 
-SAMPLE_STUDENT = "sample-student"
 SAMPLE_ROSTER = ("ada", "grace", "alan")
 
 
@@ -21,17 +24,11 @@ def write_demo(out) -> dict:
     """Write the sample course under ``out``; return what was written, by name."""
     out = Path(out)
     spec = load_spec(example_spec_path("demo"))
-    instances = instances_for(spec, SAMPLE_STUDENT)
-    md = write_problem_set(instances, out / "problems", f"{spec.title}: one problem of every type")
+    md = write_problem_set(instances_for(spec, SAMPLE), out / "problems", f"{spec.title}: one problem of every type")
     course = export_course(spec, out / "prairielearn")
-    from .nbassign import assign
-
-    nb_spec = load_spec(example_spec_path("jacobians"))
-    notebooks = assign(nb_spec, SAMPLE_ROSTER, out / "notebooks")
-    from .documents import write_exam, write_keys
-
+    notebooks = assign(load_spec(example_spec_path("jacobians")), SAMPLE_ROSTER, out / "notebooks")
     exam = write_exam(spec, 2, out / "exam")
-    write_keys(spec, [SAMPLE_STUDENT], out / "keys")
+    write_keys(spec, [SAMPLE], out / "keys")
     return {"problem set": md, "instances": out / "problems" / "all.json",
             "PrairieLearn course": f"{course.course} ({len(course.questions)} questions; `kinegrade pl-test` runs them)",
             "notebooks": f"{notebooks['students'].parent} ({len(SAMPLE_ROSTER)} students; `kinegrade notebooks grade` grades them)",

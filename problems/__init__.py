@@ -6,14 +6,18 @@ True
 >>> inst = problems.generate("jacobian-space", seed=7, joints="RRPR")
 >>> inst.part("J_s").answer.shape
 (6, 4)
+>>> "J_s" in inst.student_view().to_dict()["given"]
+False
 """
 
-from . import screws, poe, jacobians, dh, velocity, statics, ik  # noqa: F401  (registration, in catalogue order)
-from .model import KINDS, MISTAKE_CODES, Instance, Mistake, Part, Tolerance, WorkStep
+from . import catalogue  # noqa: F401  (registers the problem types)
+from .model import (KINDS, MISTAKE_CODES, Choice, Figure, Frame, IKCheck, Instance, KeyView, Kind, Mistake, Part, Slot,
+                    Step, StudentView, Tolerance)
 from .registry import IllPosed, generate, problem_type, resolve_options, types
 from .robots import Joint, Robot, named_robot
 
 __all__ = [
-    "Instance", "Part", "Mistake", "Tolerance", "WorkStep", "KINDS", "MISTAKE_CODES",
+    "Instance", "Part", "Mistake", "Tolerance", "Step", "Kind", "Frame", "Choice", "IKCheck", "Figure", "Slot",
+    "StudentView", "KeyView", "KINDS", "MISTAKE_CODES",
     "generate", "types", "problem_type", "resolve_options", "IllPosed", "Robot", "Joint", "named_robot",
 ]

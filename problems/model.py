@@ -1,9 +1,19 @@
-"""The data model of a generated problem: an instance, its parts, tolerances and named mistakes.
+"""The data model of a generated problem, and its two views.
 
-Everything here is a frozen dataclass with a plain-JSON round trip
-(``to_dict``/``from_dict``): no NaN, no numpy scalars, arrays as nested lists.
-Answers are 2-D arrays; vectors are columns of shape (n, 1), as PrairieLearn
-expects.
+An :class:`Instance` is one variant of a problem type: the given data, the
+statement, the answer parts (each with its key, tolerance and named mistakes),
+the worked steps and a figure. Writers never walk it directly:
+
+- :meth:`Instance.student_view` is what a student may receive: the statement, the
+  given data, the figure and the answer slots (name, prompt, kind, shape, points,
+  choices). It is built *by construction* without answers, mistakes or steps, and
+  every student-facing writer (notebook workbooks, the PrairieLearn question panel,
+  exams, handouts) takes only a :class:`StudentView`.
+- :meth:`Instance.key_view` adds the answers and the worked steps, for keys.
+
+Everything is a frozen dataclass with a plain-JSON round trip (``to_dict`` /
+``from_dict``): no NaN, no numpy scalars, arrays as nested lists. Answers are
+2-D arrays; vectors are columns of shape (n, 1), as PrairieLearn expects.
 """
 
 from __future__ import annotations
@@ -11,23 +21,53 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 import numpy as np
 
-KINDS = (
-    "matrix",
-    "vector",
-    "transform",
-    "screw",
-    "twist",
-    "jacobian",
-    "joint-angles",
-    "joint-angle-set",
-    "scalar",
-    "choice",
-)
 
-#: The mistake codes the grader knows (MISSION.md), each with its default feedback.
+class Kind(StrEnum):
+    """What an answer part is; the JSON form is the value (``"jacobian"``)."""
+
+    MATRIX = "matrix"
+    VECTOR = "vector"
+    TRANSFORM = "transform"
+    SCREW = "screw"
+    TWIST = "twist"
+    JACOBIAN = "jacobian"
+    JOINT_ANGLES = "joint-angles"
+    JOINT_ANGLE_SET = "joint-angle-set"
+    SCALAR = "scalar"
+    COUNT = "count"
+    CHOICE = "choice"
+
+    @property
+    def is_number(self) -> bool:
+        """Answered with one number (a scalar, a count or a choice's number)."""
+        return self in (Kind.SCALAR, Kind.COUNT, Kind.CHOICE)
+
+    @property
+    def has_twist_rows(self) -> bool:
+        """Six rows ordered [ω; v] (or [v; ω] for a geometric Jacobian)."""
+        return self in (Kind.SCREW, Kind.TWIST, Kind.JACOBIAN)
+
+    @property
+    def is_angles(self) -> bool:
+        """Joint values graded by forward kinematics."""
+        return self in (Kind.JOINT_ANGLES, Kind.JOINT_ANGLE_SET)
+
+
+KINDS = tuple(k.value for k in Kind)
+
+
+class Frame(StrEnum):
+    """The frame a screw, twist or Jacobian is expressed in."""
+
+    SPACE = "space"
+    BODY = "body"
+
+
+#: The mistake codes the grader knows, each with its default feedback.
 MISTAKE_CODES = {
     "twist-order-swapped": "Your rows are ordered [v; ω] (linear part first); the question uses [ω; v] (angular part first), or the other way round.",
     "space-body-swapped": "This is the body-frame answer; the question asks for the space frame (or the other way round).",
@@ -47,27 +87,34 @@ MISTAKE_CODES = {
 }
 
 
-def _plain(x):
-    """JSON-safe plain Python: arrays → nested lists of float, numpy scalars → float/int."""
+def plain(x):
+    """JSON-safe plain Python: arrays → nested lists of float, numpy scalars → float/int, enums → str."""
+    if isinstance(x, StrEnum):
+        return x.value
     if isinstance(x, np.ndarray):
-        return _plain(x.tolist())
+        return plain(x.tolist())
     if isinstance(x, (np.floating, float)):
         v = float(x)
         if not math.isfinite(v):
             raise ValueError(f"refusing to serialize a non-finite number {v!r}")
         return 0.0 if v == 0 else v
+    if isinstance(x, np.bool_):
+        return bool(x)
     if isinstance(x, (np.integer,)):
         return int(x)
     if isinstance(x, bool) or x is None or isinstance(x, (int, str)):
         return x
     if isinstance(x, dict):
-        return {str(k): _plain(v) for k, v in x.items()}
+        return {str(k): plain(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
-        return [_plain(v) for v in x]
+        return [plain(v) for v in x]
+    if hasattr(x, "to_dict"):
+        return x.to_dict()
     raise TypeError(f"cannot serialize {type(x).__name__}")
 
 
-def _array2d(x) -> np.ndarray:
+def array2d(x) -> np.ndarray:
+    """A read-only 2-D float array; vectors become (n, 1) columns."""
     a = np.asarray(x, dtype=float)
     if a.ndim == 0:
         a = a.reshape(1, 1)
@@ -91,6 +138,12 @@ class Tolerance:
     atol: float = 1e-8
     digits: int = 2
 
+    def __post_init__(self):
+        if self.mode not in ("relabs", "sigfig", "decdig"):
+            raise ValueError(f"mode: expected 'relabs', 'sigfig' or 'decdig'; got {self.mode!r}")
+        if not (self.rtol >= 0 and self.atol >= 0 and int(self.digits) >= 1):
+            raise ValueError(f"tolerance: expected rtol, atol ≥ 0 and digits ≥ 1; got {self.rtol}, {self.atol}, {self.digits}")
+
     def to_dict(self) -> dict:
         return {"mode": self.mode, "rtol": self.rtol, "atol": self.atol, "digits": self.digits}
 
@@ -111,16 +164,117 @@ class Mistake:
     def __post_init__(self):
         if self.code not in MISTAKE_CODES:
             raise ValueError(f"code: unknown mistake code {self.code!r}")
-        object.__setattr__(self, "answer", _array2d(self.answer))
+        object.__setattr__(self, "answer", array2d(self.answer))
         if not self.feedback:
             object.__setattr__(self, "feedback", MISTAKE_CODES[self.code])
 
     def to_dict(self) -> dict:
-        return {"code": self.code, "answer": _plain(self.answer), "feedback": self.feedback, "credit": self.credit}
+        return {"code": self.code, "answer": plain(self.answer), "feedback": self.feedback, "credit": self.credit}
 
     @classmethod
     def from_dict(cls, d: dict) -> "Mistake":
         return cls(d["code"], np.array(d["answer"], dtype=float), d["feedback"], float(d["credit"]))
+
+
+@dataclass(frozen=True)
+class Choice:
+    """One option of a choice part. ``number`` is what is printed beside it and what the grader accepts."""
+
+    number: int
+    text: str
+
+    def to_dict(self) -> dict:
+        return {"number": self.number, "text": self.text}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Choice":
+        return cls(int(d["number"]), str(d["text"]))
+
+
+def numbered(*texts, start=1) -> tuple:
+    """Choices numbered from ``start``, in order.
+
+    Examples
+    --------
+    >>> numbered("no", "yes", start=0)
+    (Choice(number=0, text='no'), Choice(number=1, text='yes'))
+    """
+    return tuple(Choice(start + k, t) for k, t in enumerate(texts))
+
+
+@dataclass(frozen=True, eq=False)
+class IKCheck:
+    """How joint angles are graded: by forward kinematics against a target pose.
+
+    Attributes
+    ----------
+    S : ndarray, shape (6, n), space screws [ω; v]
+    M : ndarray, shape (4, 4), home pose
+    T_target : ndarray, shape (4, 4), the pose to reach
+    revolute : tuple of bool, which joints wrap modulo 2π
+    position_only : bool, grade the tool position only (planar position targets)
+    omega_tol, position_tol : float, rotation error (rad) and position error accepted
+    """
+
+    S: np.ndarray
+    M: np.ndarray
+    T_target: np.ndarray
+    revolute: tuple
+    position_only: bool = False
+    omega_tol: float = 1e-2
+    position_tol: float = 1e-2
+
+    def __post_init__(self):
+        for name in ("S", "M", "T_target"):
+            a = np.array(getattr(self, name), dtype=float)
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
+        object.__setattr__(self, "revolute", tuple(bool(x) for x in self.revolute))
+        if self.S.ndim != 2 or self.S.shape[0] != 6 or len(self.revolute) != self.S.shape[1]:
+            raise ValueError(f"IKCheck: S must be 6×n with one revolute flag per column; got {self.S.shape}, {len(self.revolute)} flags")
+
+    @property
+    def n(self) -> int:
+        return self.S.shape[1]
+
+    def to_dict(self) -> dict:
+        return {"type": "ik-fk", "S": plain(self.S), "M": plain(self.M), "T_target": plain(self.T_target),
+                "revolute": list(self.revolute), "position_only": self.position_only,
+                "tolerance": {"omega": self.omega_tol, "position": self.position_tol}}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "IKCheck":
+        if d.get("type") != "ik-fk":
+            raise ValueError(f"check: expected an 'ik-fk' check; got {d.get('type')!r}")
+        tol = d.get("tolerance", {})
+        return cls(d["S"], d["M"], d["T_target"], tuple(d["revolute"]), bool(d.get("position_only", False)),
+                   float(tol.get("omega", 1e-2)), float(tol.get("position", 1e-2)))
+
+
+@dataclass(frozen=True)
+class Step:
+    """One named step of a worked solution.
+
+    Attributes
+    ----------
+    title : str
+        What the step computes, in words ("Joint 2: screw axis").
+    latex : str
+        The step as display math.
+    value : ndarray or float or None
+        The exact value shown (not serialized; for tests and ``kinegrade solve``).
+    """
+
+    title: str
+    latex: str
+    value: object = field(default=None, compare=False)
+
+    def to_dict(self) -> dict:
+        return {"title": self.title, "latex": self.latex}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Step":
+        return cls(d["title"], d["latex"])
 
 
 @dataclass(frozen=True)
@@ -133,81 +287,178 @@ class Part:
         Identifier, a frame-named variable where there is one (``T_sb``, ``J_s``).
     prompt : str
         What the student is asked, with LaTeX math.
-    kind : str
-        One of :data:`KINDS`.
+    kind : Kind
     answer : ndarray, 2-D
-        The key; vectors are (n, 1); a joint-angle-set holds one solution per column.
+        The key; vectors are (n, 1); a joint-angle-set holds one solution per column;
+        a choice holds the number of the right :class:`Choice`.
     tolerance : Tolerance
     mistakes : tuple of Mistake
     points : float
-    check : dict or None
-        A property check the grader applies instead of (or besides) comparing to
-        ``answer``: ``{"type": "ik-fk", ...}`` grades joint angles by forward kinematics.
+    check : IKCheck or None
+        Joint angles are graded by forward kinematics against it.
     shape_policy : str
         What to do with a row typed for a column: ``"accept"``, ``"feedback"`` or ``"reject"``.
-    choices : tuple of str
-        For ``kind="choice"``: the options; ``answer`` holds the index of the right one.
+    choices : tuple of Choice
+        For ``Kind.CHOICE``: the options, each with the number printed beside it.
     partial : str
         Partial credit: ``"none"``, per ``"column"`` or per ``"entry"``.
     """
 
     name: str
     prompt: str
-    kind: str
+    kind: Kind
     answer: np.ndarray
     tolerance: Tolerance = field(default_factory=Tolerance)
     mistakes: tuple = ()
     points: float = 1.0
-    check: dict | None = None
+    check: IKCheck | None = None
     shape_policy: str = "feedback"
     choices: tuple = ()
     partial: str = "none"
 
     def __post_init__(self):
-        if self.kind not in KINDS:
-            raise ValueError(f"kind: expected one of {KINDS}; got {self.kind!r}")
+        try:
+            object.__setattr__(self, "kind", Kind(self.kind))
+        except ValueError:
+            raise ValueError(f"kind: expected one of {KINDS}; got {self.kind!r}") from None
         if self.shape_policy not in ("accept", "feedback", "reject"):
             raise ValueError(f"shape_policy: expected accept, feedback or reject; got {self.shape_policy!r}")
         if self.partial not in ("none", "column", "entry"):
             raise ValueError(f"partial: expected none, column or entry; got {self.partial!r}")
-        object.__setattr__(self, "answer", _array2d(self.answer))
+        if self.check is not None and not isinstance(self.check, IKCheck):
+            raise ValueError(f"check: expected an IKCheck; got {type(self.check).__name__}")
+        object.__setattr__(self, "answer", array2d(self.answer))
         object.__setattr__(self, "mistakes", tuple(self.mistakes))
-        object.__setattr__(self, "choices", tuple(self.choices))
+        choices = tuple(c if isinstance(c, Choice) else Choice.from_dict(c) for c in self.choices)
+        object.__setattr__(self, "choices", choices)
+        if self.kind == Kind.CHOICE:
+            numbers = [c.number for c in choices]
+            if not choices or len(set(numbers)) != len(numbers):
+                raise ValueError(f"choices: a choice part needs options with distinct numbers; got {numbers}")
+            if self.answer.shape != (1, 1) or self.answer[0, 0] not in numbers:
+                raise ValueError(f"answer: a choice part's answer is the number of one of its choices {numbers}; got {self.answer.tolist()}")
+        elif choices:
+            raise ValueError(f"choices: only choice parts have choices; {self.name} is a {self.kind.value}")
+
+    def choice(self, number) -> Choice | None:
+        """The choice printed with ``number``, or None."""
+        return next((c for c in self.choices if c.number == number), None)
 
     def to_dict(self) -> dict:
         return {
             "name": self.name,
             "prompt": self.prompt,
-            "kind": self.kind,
-            "answer": _plain(self.answer),
+            "kind": self.kind.value,
+            "answer": plain(self.answer),
             "tolerance": self.tolerance.to_dict(),
             "mistakes": [m.to_dict() for m in self.mistakes],
             "points": self.points,
-            "check": _plain(self.check) if self.check is not None else None,
+            "check": self.check.to_dict() if self.check is not None else None,
             "shape_policy": self.shape_policy,
-            "choices": list(self.choices),
+            "choices": [c.to_dict() for c in self.choices],
             "partial": self.partial,
         }
 
     @classmethod
     def from_dict(cls, d: dict) -> "Part":
+        check = IKCheck.from_dict(d["check"]) if d.get("check") else None
         return cls(
-            d["name"], d["prompt"], d["kind"], np.array(d["answer"], dtype=float),
+            d["name"], d["prompt"], Kind(d["kind"]), np.array(d["answer"], dtype=float),
             Tolerance.from_dict(d["tolerance"]), tuple(Mistake.from_dict(m) for m in d["mistakes"]),
-            float(d["points"]), d.get("check"), d.get("shape_policy", "feedback"), tuple(d.get("choices", ())),
-            d.get("partial", "none"),
+            float(d["points"]), check, d.get("shape_policy", "feedback"),
+            tuple(Choice.from_dict(c) for c in d.get("choices", ())), d.get("partial", "none"),
         )
 
 
 @dataclass(frozen=True)
-class WorkStep:
-    """A worked-solution step as stored with an instance (title and LaTeX)."""
+class Figure:
+    """What to draw: a robot (``Robot.to_dict()``) at joint values ``q`` (home when None).
 
-    title: str
-    latex: str
+    ``force`` is a tip force to draw, [fx, fy, fz] in the frame named by ``force_frame``.
+    """
+
+    robot: dict
+    q: tuple | None = None
+    force: tuple | None = None
+    force_frame: str = ""
 
     def to_dict(self) -> dict:
-        return {"title": self.title, "latex": self.latex}
+        return {"robot": plain(self.robot), "q": None if self.q is None else plain(list(self.q)),
+                "force": None if self.force is None else plain(list(self.force)), "force_frame": self.force_frame}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Figure":
+        return cls(d["robot"], None if d.get("q") is None else tuple(d["q"]),
+                   None if d.get("force") is None else tuple(d["force"]), d.get("force_frame", ""))
+
+
+# --- the two views ---------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Slot:
+    """An answer blank as a student sees it: no key, no mistakes.
+
+    ``rows`` and ``columns`` give the answer's shape; ``columns`` is None for a set of
+    solutions (their number is part of the answer).
+    """
+
+    name: str
+    prompt: str
+    kind: Kind
+    rows: int
+    columns: int | None
+    points: float
+    tolerance: Tolerance
+    choices: tuple = ()
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "prompt": self.prompt, "kind": self.kind.value, "rows": self.rows,
+                "columns": self.columns, "points": self.points, "tolerance": self.tolerance.to_dict(),
+                "choices": [c.to_dict() for c in self.choices]}
+
+
+@dataclass(frozen=True)
+class StudentView:
+    """What a student may receive of an instance: statement, given data, figure and answer slots.
+
+    It holds no answer, mistake, step, seed or option: nothing from which the key follows.
+    """
+
+    type: str
+    title: str
+    topic: str
+    statement: str
+    given: dict
+    figure: Figure | None
+    slots: tuple
+
+    def slot(self, name: str) -> Slot:
+        for s in self.slots:
+            if s.name == name:
+                return s
+        raise KeyError(f"no slot named {name!r}; slots are {[s.name for s in self.slots]}")
+
+    @property
+    def points(self) -> float:
+        return float(sum(s.points for s in self.slots))
+
+    def to_dict(self) -> dict:
+        return {"type": self.type, "title": self.title, "topic": self.topic, "statement": self.statement,
+                "given": plain(self.given), "figure": self.figure.to_dict() if self.figure else None,
+                "slots": [s.to_dict() for s in self.slots]}
+
+
+@dataclass(frozen=True)
+class KeyView:
+    """What a key shows: the student view, and for each slot its part (answer, mistakes), and the steps."""
+
+    student: StudentView
+    parts: tuple
+    steps: tuple
+    seed: int
+
+    def part(self, name: str) -> Part:
+        return next(p for p in self.parts if p.name == name)
 
 
 @dataclass(frozen=True)
@@ -221,17 +472,16 @@ class Instance:
     seed : int
     options : dict
         The options it was generated with (after defaults).
-    params : dict
-        The given data, JSON-safe, with the standard keys where they apply:
-        ``robot`` ({"joints", "S", "B", "M"} or {"joints", "dh", "convention"}),
-        ``theta``, ``theta_dot``, ``theta0``, ``T_target``, ``V``, ``F``.
+    given : dict
+        The given data, exactly what a student receives, JSON-safe, with frame-named keys
+        (``S``, ``M``, ``theta``, ``theta_dot``, ``theta0``, ``T_sd``, ``dh``, ...). Never an
+        asked part: generation refuses a variant whose given data equals an answer.
     statement : str
-        The problem text with LaTeX math.
+        The problem text: Markdown with LaTeX math (:mod:`kinegrade.problems.text`).
     parts : tuple of Part
-    steps : tuple of WorkStep
+    steps : tuple of Step
         The worked solution.
-    figure : dict or None
-        What to draw (a robot description), rendered by :mod:`kinegrade.problems.figures`.
+    figure : Figure or None
     title : str
     topic : str
     """
@@ -239,11 +489,11 @@ class Instance:
     type: str
     seed: int
     options: dict
-    params: dict
+    given: dict
     statement: str
     parts: tuple
     steps: tuple = ()
-    figure: dict | None = None
+    figure: Figure | None = None
     title: str = ""
     topic: str = ""
 
@@ -253,16 +503,32 @@ class Instance:
                 return p
         raise KeyError(f"no part named {name!r}; parts are {[p.name for p in self.parts]}")
 
+    @property
+    def points(self) -> float:
+        return float(sum(p.points for p in self.parts))
+
+    def student_view(self) -> StudentView:
+        """The statement, given data, figure and answer slots; nothing of the key."""
+        slots = tuple(
+            Slot(p.name, p.prompt, p.kind, p.answer.shape[0],
+                 None if p.kind == Kind.JOINT_ANGLE_SET else p.answer.shape[1], p.points, p.tolerance, p.choices)
+            for p in self.parts)
+        return StudentView(self.type, self.title, self.topic, self.statement, dict(self.given), self.figure, slots)
+
+    def key_view(self) -> KeyView:
+        """The student view with the answers, their mistakes and the worked steps."""
+        return KeyView(self.student_view(), self.parts, self.steps, self.seed)
+
     def to_dict(self) -> dict:
         return {
             "type": self.type,
             "seed": self.seed,
-            "options": _plain(self.options),
-            "params": _plain(self.params),
+            "options": plain(self.options),
+            "given": plain(self.given),
             "statement": self.statement,
             "parts": [p.to_dict() for p in self.parts],
             "steps": [s.to_dict() for s in self.steps],
-            "figure": _plain(self.figure) if self.figure is not None else None,
+            "figure": self.figure.to_dict() if self.figure is not None else None,
             "title": self.title,
             "topic": self.topic,
         }
@@ -274,8 +540,41 @@ class Instance:
     @classmethod
     def from_dict(cls, d: dict) -> "Instance":
         return cls(
-            d["type"], int(d["seed"]), dict(d["options"]), dict(d["params"]), d["statement"],
+            d["type"], int(d["seed"]), dict(d["options"]), dict(d["given"]), d["statement"],
             tuple(Part.from_dict(p) for p in d["parts"]),
-            tuple(WorkStep(s["title"], s["latex"]) for s in d.get("steps", ())),
-            d.get("figure"), d.get("title", ""), d.get("topic", ""),
+            tuple(Step.from_dict(s) for s in d.get("steps", ())),
+            Figure.from_dict(d["figure"]) if d.get("figure") else None, d.get("title", ""), d.get("topic", ""),
         )
+
+
+# --- building parts ------------------------------------------------------------------------
+
+def column(v) -> np.ndarray:
+    """A vector as an (n, 1) column."""
+    return np.asarray(v, dtype=float).reshape(-1, 1) + 0.0
+
+
+def tolerance_for(kind, answer) -> Tolerance:
+    """PrairieLearn relabs with rtol 1e-2 and an absolute floor suited to the part's zeros.
+
+    Rotation entries and unit axes get 5e-3; lengths, velocities and Jacobian
+    entries 5e-3 times the answer's scale, so a zero entry is not held to 1e-8.
+    """
+    kind = Kind(kind)
+    scale = max(1.0, float(np.abs(answer).max()))
+    if kind in (Kind.CHOICE, Kind.COUNT):
+        return Tolerance("relabs", 0.0, 0.1)
+    if kind.is_angles:
+        return Tolerance("relabs", 1e-2, 1e-2)
+    return Tolerance("relabs", 1e-2, 5e-3 * scale)
+
+
+def part(name, prompt, kind, answer, mistakes=(), points=1.0, **kw) -> Part:
+    """A :class:`Part` with the default tolerance of its kind; ``None`` mistakes are dropped."""
+    answer = np.asarray(answer, dtype=float)
+    if answer.ndim == 1:
+        answer = column(answer)
+    elif answer.ndim == 0:
+        answer = answer.reshape(1, 1)
+    tol = kw.pop("tolerance", None) or tolerance_for(kind, answer)
+    return Part(name, prompt, Kind(kind), answer, tol, tuple(m for m in mistakes if m is not None), points, **kw)

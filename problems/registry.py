@@ -5,8 +5,8 @@ its public id. It raises :class:`IllPosed` to ask for a redraw; the registry
 then draws again from the same generator, so the same (type, options, seed)
 always yields the same instance. Every finished draft also passes generic
 checks: finite answers, none trivially zero or the identity, no two parts with
-the same (or transposed) answer, and no named mistake indistinguishable from
-the right answer. For data that cannot vary (a named robot's fixed M), such a
+the same (or transposed) answer, no given data equal to an answer (or its
+transpose), and no named mistake indistinguishable from the right answer. For data that cannot vary (a named robot's fixed M), such a
 mistake is dropped after ``FALLBACK_AFTER`` draws instead.
 """
 
@@ -16,13 +16,17 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .model import Instance, Part, WorkStep
+from .model import Figure, Instance, Kind, Part
 
 MAX_DRAWS = 200
 
 
 class IllPosed(Exception):
     """Raised by a generator when the variant it drew must not be served."""
+
+
+class GivenLeaksAnswer(IllPosed):
+    """The given data holds an asked part (or its transpose): never served."""
 
 
 class IndistinguishableMistake(IllPosed):
@@ -42,8 +46,11 @@ class Option:
     choices: tuple | None = None
     kind: type | None = None
     help: str = ""
+    aliases: dict = field(default_factory=dict)
 
     def validate(self, type_id, name, value):
+        if isinstance(value, str) and value in self.aliases:
+            value = self.aliases[value]
         if self.kind is not None and not isinstance(value, self.kind):
             try:
                 value = self.kind(value)
@@ -60,13 +67,16 @@ class Option:
 
 @dataclass(frozen=True)
 class Draft:
-    """What a generator returns: everything of an Instance but its identity."""
+    """What a generator returns: everything of an Instance but its identity.
 
-    params: dict
+    ``given`` is the given data exactly as a student receives it.
+    """
+
+    given: dict
     statement: str
     parts: list
     steps: list = field(default_factory=list)
-    figure: dict | None = None
+    figure: Figure | None = None
 
 
 @dataclass(frozen=True)
@@ -161,16 +171,14 @@ def generate(type_id: str, seed: int, **options) -> Instance:
 
 
 def _instance(pt, type_id, seed, opts, draft):
-    return Instance(
-        type_id, seed, opts, draft.params, draft.statement, tuple(draft.parts),
-        tuple(WorkStep(s.title, s.latex) for s in draft.steps), draft.figure, pt.title, pt.topic,
-    )
+    return Instance(type_id, seed, opts, dict(draft.given), draft.statement, tuple(draft.parts), tuple(draft.steps),
+                    draft.figure, pt.title, pt.topic)
 
 
 def prune_indistinguishable(draft: Draft) -> Draft:
     """The draft without the mistakes that give the right answer (fixed data: nothing to redraw)."""
     parts = [replace(p, mistakes=tuple(m for m in p.mistakes if not _close(m.answer, p.answer, p))) for p in draft.parts]
-    return Draft(draft.params, draft.statement, parts, draft.steps, draft.figure)
+    return Draft(draft.given, draft.statement, parts, draft.steps, draft.figure)
 
 
 def _close(a, b, part: Part) -> bool:
@@ -189,7 +197,7 @@ def check_draft(draft: Draft) -> None:
         a = p.answer
         if not np.isfinite(a).all():
             raise IllPosed(f"{p.name}: non-finite answer")
-        if p.kind in ("choice", "scalar", "joint-angle-set"):
+        if p.kind.is_number or p.kind == Kind.JOINT_ANGLE_SET:
             continue
         if np.abs(a).max() < 1e-9:
             raise IllPosed(f"{p.name}: answer is zero")
@@ -200,11 +208,40 @@ def check_draft(draft: Draft) -> None:
                 raise IndistinguishableMistake(f"{p.name}: mistake {m.code} gives the right answer")
     for i, p in enumerate(parts):
         for q in parts[:i]:
-            if p.kind == "choice" or q.kind == "choice":
+            if p.kind == Kind.CHOICE or q.kind == Kind.CHOICE:
                 continue
             if _close(p.answer, q.answer, p) or _close(q.answer, p.answer, q):
                 raise IllPosed(f"parts {q.name} and {p.name} have the same answer")
             if p.answer.shape == q.answer.shape[::-1] and _close(p.answer.T, q.answer, q):
                 raise IllPosed(f"parts {q.name} and {p.name} are each other's transpose")
-            if p.kind == q.kind == "transform" and _close(np.linalg.inv(p.answer), q.answer, q):
+            if p.kind == q.kind == Kind.TRANSFORM and _close(np.linalg.inv(p.answer), q.answer, q):
                 raise IllPosed(f"parts {q.name} and {p.name} are each other's inverse")
+    check_given(draft)
+
+
+def _numbers(value):
+    """The given value as a flat float array, or None when it is not numeric data."""
+    if isinstance(value, (str, bool)) or value is None:
+        return None
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    return a.ravel() if a.size else None
+
+
+def check_given(draft: Draft) -> None:
+    """No given value may equal an asked part or its transpose (``p1_S = S`` must not earn marks)."""
+    for name, value in draft.given.items():
+        values = [value] if not isinstance(value, dict) else list(value.values())
+        for v in values:
+            g = _numbers(v)
+            if g is None or g.size < 2:
+                continue
+            for p in draft.parts:
+                a = p.answer
+                if p.kind.is_number or a.size != g.size:
+                    continue
+                for cand in (a.ravel(), a.T.ravel()):
+                    if np.all(np.abs(cand - g) <= 1e-9 + 1e-9 * np.abs(cand)):
+                        raise GivenLeaksAnswer(f"given {name!r} equals the answer of part {p.name}")

@@ -2,7 +2,7 @@
 
 Random robots are drawn from an injected ``numpy.random.Generator`` and are
 exact as displayed: hand-solvable robots have axes along ±x/±y/±z, integer
-offsets and an axis-aligned tool frame (like the seeds' RRP and PRPR robots);
+offsets and an axis-aligned tool frame (like the lectures' RRP and PRPR robots);
 general robots use unit vectors and rotations whose entries are exact short
 decimals (rational points on the sphere with denominators dividing a power of
 ten), so what the student reads is exactly what the key was computed from.
@@ -11,6 +11,7 @@ ten), so what the student reads is exactly what the key was computed from.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from itertools import permutations, product
 
 import numpy as np
@@ -46,26 +47,37 @@ class Joint:
         return cls(d["type"], tuple(d["axis"]), tuple(d.get("point", (0, 0, 0))), float(d.get("pitch", 0.0)), limits)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Robot:
-    """A serial robot: joints at home in {s}, the home pose M of {b}, optionally its DH table.
+    """A serial robot, built once: joints at home in {s}, the home pose M of {b}, its DH chain if it has one.
+
+    The one robot model of kinegrade: problems, figures, ``kinegrade solve`` and the
+    grader's IK checks all take it (or its dict). Like Robotics Toolbox's robots, only
+    the joint values vary: ``robot.fk(theta)``, ``robot.jacobian_space(theta)``.
 
     Attributes
     ----------
     name : str
+        How a student would name it ("RRP robot", "PUMA 560").
     joints : tuple of Joint
     M : ndarray, shape (4, 4)
-    dh : ndarray, shape (n, 4) or None, columns (a, alpha, d, theta)
-    convention : "standard", "modified" or None
+    chain : DHChain or None
+        The DH description, for robots given by a DH table.
+    link_lengths : tuple of float
+        For planar arms.
     """
 
     name: str
     joints: tuple
     M: np.ndarray
-    dh: np.ndarray | None = None
-    convention: str | None = None
+    chain: ref.DHChain | None = None
     link_lengths: tuple = field(default=())
-    tool: np.ndarray | None = None
+
+    def __post_init__(self):
+        M = np.array(self.M, dtype=float)
+        M.setflags(write=False)
+        object.__setattr__(self, "M", M)
+        object.__setattr__(self, "joints", tuple(self.joints))
 
     @property
     def n(self) -> int:
@@ -75,68 +87,143 @@ class Robot:
     def joint_types(self) -> str:
         return "".join(j.type for j in self.joints)
 
+    @property
+    def dh(self):
+        return None if self.chain is None else self.chain.dh
+
+    @property
+    def convention(self):
+        return None if self.chain is None else self.chain.convention
+
+    @cached_property
+    def _S(self) -> np.ndarray:
+        S = np.array([j.screw() for j in self.joints]).T + 0.0
+        S.setflags(write=False)
+        return S
+
     def screws_space(self) -> np.ndarray:
         """S, 6×n, one [ω; v] column per joint."""
-        return np.array([j.screw() for j in self.joints]).T + 0.0
+        return self._S.copy()
 
     def screws_body(self) -> np.ndarray:
         """B = [Ad_{M⁻¹}] S, 6×n."""
-        return ref.body_screws_from_space(self.screws_space(), self.M)
+        return ref.body_screws_from_space(self._S, self.M)
 
     def revolute(self) -> np.ndarray:
+        """Which joints are revolute with zero pitch (their angles wrap modulo 2π)."""
         return np.array([j.type == "R" and j.pitch == 0 for j in self.joints])
 
     def fk(self, theta) -> np.ndarray:
-        return ref.fk_space(self.screws_space(), self.M, theta)
+        """T_sb(θ) by the space product of exponentials."""
+        return ref.fk_space(self._S, self.M, theta)
+
+    def jacobian_space(self, theta) -> np.ndarray:
+        return ref.jacobian_space(self._S, theta)
+
+    def jacobian_body(self, theta) -> np.ndarray:
+        return ref.jacobian_body(self.screws_body(), theta)
 
     def to_dict(self) -> dict:
+        """The one serialised form (also a valid robot file for ``kinegrade solve``)."""
         d = {"name": self.name, "joints": [j.to_dict() for j in self.joints], "M": self.M.tolist()}
-        if self.dh is not None:
-            d["dh"] = self.dh.tolist()
-            d["convention"] = self.convention
+        if self.chain is not None:
+            d["dh"] = self.chain.dh.tolist()
+            d["convention"] = self.chain.convention
+            if self.chain.tool is not None:
+                d["tool"] = self.chain.tool.tolist()
         if self.link_lengths:
             d["link_lengths"] = [float(x) for x in self.link_lengths]
-        if self.tool is not None:
-            d["tool"] = self.tool.tolist()
         return d
 
-    def params(self) -> dict:
-        """The standard ``robot`` entry of an instance's params."""
-        if self.dh is not None:
-            out = {"name": self.name, "joints": self.joint_types, "dh": self.dh.tolist(), "convention": self.convention}
-            if self.tool is not None:
-                out["tool"] = self.tool.tolist()
-            return out
-        return {"name": self.name, "joints": self.joint_types, "S": self.screws_space().tolist(),
-                "B": self.screws_body().tolist(), "M": self.M.tolist()}
-
     @classmethod
-    def from_dict(cls, d: dict) -> "Robot":
-        dh = np.array(d["dh"], dtype=float) if d.get("dh") is not None else None
-        tool = np.array(d["tool"], dtype=float) if d.get("tool") is not None else None
-        return cls(d["name"], tuple(Joint.from_dict(j) for j in d["joints"]), np.array(d["M"], dtype=float),
-                   dh, d.get("convention"), tuple(d.get("link_lengths", ())), tool)
+    def from_dict(cls, data: dict, name: str = "robot") -> "Robot":
+        """A robot from :meth:`to_dict`'s form or from a robot file's.
+
+        A robot file is JSON in one of three forms (angles in radians unless
+        ``"degrees": true``):
+
+        - joints by geometry, as drawn on the board:
+          ``{"joints": [{"type": "R", "axis": [0, 0, -1], "point": [-2, 0, -2]}, {"type": "P", "axis": [0, 0, -1]}], "M": [...]}``
+        - space screws: ``{"S": [[...], ...6 rows...], "M": [...]}`` (6×n, a column per joint)
+        - a DH table: ``{"dh": [[a, alpha, d, theta], ...], "joints": "RRP", "convention": "standard"}``
+
+        Examples
+        --------
+        >>> r = Robot.from_dict({"dh": [[1, 0, 0, 0], [1, 0, 0, 0]], "joints": "RR", "convention": "standard"})
+        >>> r.screws_space().shape, float(r.M[0, 3])
+        ((6, 2), 2.0)
+        >>> Robot.from_dict(lecture_rrp().to_dict()).joint_types
+        'RRP'
+        """
+        if not isinstance(data, dict):
+            raise ValueError(f"robot file: expected a JSON object; got {type(data).__name__}")
+        known = {"name", "joints", "M", "S", "dh", "convention", "degrees", "tool", "link_lengths"}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"robot file: unknown key {unknown[0]!r}; expected some of {sorted(known)}")
+        name = str(data.get("name", name))
+        degrees = data.get("degrees", False)
+        if not isinstance(degrees, bool):
+            raise ValueError(f"robot file: 'degrees' must be true or false; got {degrees!r}")
+        lengths = tuple(float(x) for x in data.get("link_lengths", ()))
+        if "dh" in data:
+            if "convention" not in data:
+                raise ValueError("robot file: a DH table needs 'convention': 'standard' or 'modified'")
+            joints = data.get("joints")
+            if isinstance(joints, list):
+                joints = "".join(j.get("type", "?") if isinstance(j, dict) else "?" for j in joints)
+            if not isinstance(joints, str):
+                raise ValueError("robot file: a DH table needs 'joints', a string such as 'RRP'")
+            make = ref.DHChain.from_degrees if degrees else ref.DHChain
+            chain = make(data["dh"], joints, data["convention"], data.get("tool"))
+            return robot_from_dh(name, chain, link_lengths=lengths)
+        if "M" not in data:
+            raise ValueError("robot file: expected 'M' (the 4×4 home pose) with 'joints' or 'S', or a 'dh' table")
+        M = ref.inverse_transform(ref.inverse_transform(data["M"]))  # validates M as a transform
+        if "S" in data:
+            S = ref.body_screws_from_space(data["S"], np.eye(4))  # validates S (6×n, unit axes)
+            joints = tuple(_joint_from_screw(S[:, i]) for i in range(S.shape[1]))
+            return cls(name, joints, M, None, lengths)
+        if not isinstance(data.get("joints"), list) or not data["joints"]:
+            raise ValueError("robot file: expected 'S' (6×n screws) or 'joints' (a non-empty list of joint objects)")
+        joints = []
+        for i, joint in enumerate(data["joints"]):
+            if not isinstance(joint, dict) or joint.get("type") not in ("R", "P"):
+                raise ValueError(f"robot file: joints[{i}] must be an object with 'type' 'R' or 'P'; got {joint!r}")
+            if joint.get("axis") is None:
+                raise ValueError(f"robot file: joints[{i}] needs an 'axis'")
+            if joint["type"] == "R" and "point" not in joint:
+                raise ValueError(f"robot file: revolute joints[{i}] needs a 'point' on its axis")
+            j = Joint.from_dict(joint)
+            j.screw()  # validates the axis, point and pitch
+            joints.append(j)
+        return cls(name, tuple(joints), M, None, lengths)
 
 
-def robot_from_dh(name, dh, joints, convention, limits=None, link_lengths=(), tool=None) -> Robot:
-    """A Robot whose joints and M come from a DH table (via ``dh_to_poe``).
+def _joint_from_screw(S_i) -> Joint:
+    w, v = S_i[:3], S_i[3:]
+    if np.linalg.norm(w) > 0.5:
+        h = float(w @ v)
+        return Joint("R", tuple(np.round(w, 15) + 0.0), tuple(np.round(np.cross(w, v), 15) + 0.0), h)
+    return Joint("P", tuple(np.round(v, 15) + 0.0))
 
-    ``tool`` is a fixed ^nT_tool on the last link; then M = ^0T_n(0) · tool.
+
+def robot_from_dh(name, chain, limits=None, link_lengths=()) -> Robot:
+    """A Robot whose joints and M come from a DH chain (via ``dh_to_poe``; M includes the chain's tool).
+
+    Examples
+    --------
+    >>> r = robot_from_dh("2R arm", ref.DHChain([[1, 0, 0, 0], [1, 0, 0, 0]], "RR", "standard"))
+    >>> r.joint_types, r.M[:3, 3].tolist()
+    ('RR', [2.0, 0.0, 0.0])
     """
-    dh = np.asarray(dh, dtype=float)
-    S, _, M = ref.dh_to_poe(dh, joints, convention)
-    if tool is not None:
-        tool = np.asarray(tool, dtype=float)
-        M = M @ tool
+    S, _, M = ref.dh_to_poe(chain)
     out = []
-    for i, kind in enumerate(joints):
-        w, v = S[:3, i], S[3:, i]
+    for i in range(chain.n):
+        j = _joint_from_screw(S[:, i])
         lim = tuple(limits[i]) if limits is not None else None
-        if kind == "R":
-            out.append(Joint("R", tuple(np.round(w, 15) + 0.0), tuple(np.round(np.cross(w, v), 15) + 0.0), 0.0, lim))
-        else:
-            out.append(Joint("P", tuple(np.round(v, 15) + 0.0), (0.0, 0.0, 0.0), 0.0, lim))
-    return Robot(name, tuple(out), np.round(M, 15) + 0.0, dh, convention, tuple(link_lengths), tool)
+        out.append(Joint(j.type, j.axis, j.point, 0.0, lim))
+    return Robot(name, tuple(out), np.round(M, 15) + 0.0, chain, tuple(link_lengths))
 
 
 # --- exact geometry --------------------------------------------------------------
@@ -186,6 +273,7 @@ def nice_axis(rng) -> tuple:
 
 
 def transform(R, p) -> np.ndarray:
+    """[[R, p], [0, 1]] for exact data (no validation: R is built exact here)."""
     T = np.eye(4)
     T[:3, :3] = R
     T[:3, 3] = p
@@ -235,7 +323,7 @@ def hand_robot(rng, joints=None, n=3) -> Robot:
             out.append(Joint("P", axis))
     R = AXIS_ALIGNED_ROTATIONS[rng.integers(len(AXIS_ALIGNED_ROTATIONS))]
     p = here + np.array(AXES[rng.integers(6)]) * rng.integers(1, 4)
-    return Robot(f"random {pattern} robot", tuple(out), transform(R, p))
+    return Robot(f"{pattern} robot", tuple(out), transform(R, p))
 
 
 def general_robot(rng, joints=None, n=6) -> Robot:
@@ -257,7 +345,7 @@ def general_robot(rng, joints=None, n=6) -> Robot:
         else:
             out.append(Joint("P", axis))
     p = np.round(rng.uniform(-1.5, 1.5, 3), 1) + 0.0
-    return Robot(f"random {pattern} robot", tuple(out), transform(nice_rotation(rng), p))
+    return Robot(f"{pattern} robot", tuple(out), transform(nice_rotation(rng), p))
 
 
 def random_dh_robot(rng, joints=None, n=3, convention="standard", hand=True) -> Robot:
@@ -281,24 +369,24 @@ def random_dh_robot(rng, joints=None, n=3, convention="standard", hand=True) -> 
         d = np.round(rng.uniform(0, 1, m), 2)
     theta = np.zeros(m)
     dh = np.column_stack([a, np.radians(alphas), d, theta]) + 0.0
-    return robot_from_dh(f"random {pattern} DH arm", dh, pattern, convention)
+    return robot_from_dh(f"{pattern} arm", ref.DHChain(dh, pattern, convention))
 
 
 # --- named robots ------------------------------------------------------------------
 
 
-def seed_rrp() -> Robot:
-    """The 3-DoF RRP robot of seed 000."""
-    return Robot("RRP robot (seed 000)", (
+def lecture_rrp() -> Robot:
+    """The 3-DoF RRP robot of the PoE lectures (joints 1 and 2 about −z, joint 3 along −z)."""
+    return Robot("RRP robot", (
         Joint("R", (0.0, 0.0, -1.0), (-2.0, 0.0, -2.0)),
         Joint("R", (0.0, 0.0, -1.0), (-2.0, 0.0, -4.0)),
         Joint("P", (0.0, 0.0, -1.0)),
     ), transform([[0, 1, 0], [1, 0, 0], [0, 0, -1]], [0, 0, -6]))
 
 
-def seed_prpr() -> Robot:
-    """The 4-DoF PRPR robot of seed 000."""
-    return Robot("PRPR robot (seed 000)", (
+def lecture_prpr() -> Robot:
+    """The 4-DoF PRPR robot of the PoE lectures."""
+    return Robot("PRPR robot", (
         Joint("P", (-1.0, 0.0, 0.0)),
         Joint("R", (-1.0, 0.0, 0.0), (-2.0, 2.0, 0.0)),
         Joint("P", (0.0, 1.0, 0.0)),
@@ -306,64 +394,59 @@ def seed_prpr() -> Robot:
     ), transform([[0, -1, 0], [-1, 0, 0], [0, 0, -1]], [-4, 6, 0]))
 
 
-def seed_ik_workspace() -> Robot:
-    """The 6-joint robot of the seed's IK Jupyter workspace (seed 000)."""
+def lecture_ik_6r() -> Robot:
+    """The 6-joint robot (RRRPRP) of the lectures' IK Jupyter workspace."""
     S = np.array([[0, 0, 1, 0, 1, 0], [1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0],
                   [0, 0, 0, 1, 0, 0], [0, 0, 0, 0, 1, 0], [0, 0, 0, 0, 0, 1]], float)
-    joints = []
-    for i in range(6):
-        w, v = S[:3, i], S[3:, i]
-        if np.linalg.norm(w) > 0.5:
-            joints.append(Joint("R", tuple(w), tuple(np.cross(w, v) + 0.0)))
-        else:
-            joints.append(Joint("P", tuple(v)))
-    return Robot("IK workspace robot (seed 000)", tuple(joints), transform(np.eye(3), [2, -4, 0]))
+    joints = tuple(_joint_from_screw(S[:, i]) for i in range(6))
+    return Robot(f"{''.join(j.type for j in joints)} robot", joints, transform(np.eye(3), [2, -4, 0]))
 
 
 def planar_2r(l1=1.0, l2=1.0) -> Robot:
-    return robot_from_dh("planar 2R arm", [[l1, 0, 0, 0], [l2, 0, 0, 0]], "RR", "standard", link_lengths=(l1, l2))
+    return robot_from_dh("planar 2R arm", ref.DHChain([[l1, 0, 0, 0], [l2, 0, 0, 0]], "RR", "standard"),
+                         link_lengths=(l1, l2))
 
 
 def planar_3r(l1=1.0, l2=1.0, l3=0.5) -> Robot:
-    return robot_from_dh("planar 3R arm", [[l1, 0, 0, 0], [l2, 0, 0, 0], [l3, 0, 0, 0]], "RRR", "standard",
+    return robot_from_dh("planar 3R arm", ref.DHChain([[l1, 0, 0, 0], [l2, 0, 0, 0], [l3, 0, 0, 0]], "RRR", "standard"),
                          link_lengths=(l1, l2, l3))
 
 
 def puma_560() -> Robot:
-    """The PUMA 560 with Craig's modified DH table (seed 004), metres."""
+    """The PUMA 560 with Craig's modified DH table (Craig, *Introduction to Robotics*, §3.7), metres."""
     h = np.pi / 2
     dh = [[0, 0, 0, 0], [0, -h, 0, 0], [0.4318, 0, 0.15005, 0],
           [0.0203, -h, 0.4318, 0], [0, h, 0, 0], [0, -h, 0, 0]]
     limits = np.radians([[-160, 160], [-225, 45], [-45, 225], [-110, 170], [-100, 100], [-266, 266]])
-    return robot_from_dh("PUMA 560", dh, "RRRRRR", "modified", limits)
+    return robot_from_dh("PUMA 560", ref.DHChain(dh, "RRRRRR", "modified"), limits)
 
 
 def ur5() -> Robot:
-    """Universal Robots UR5, standard DH (metres)."""
+    """Universal Robots UR5, standard DH (metres; Universal Robots' published table)."""
     h = np.pi / 2
     dh = [[0, h, 0.089159, 0], [-0.425, 0, 0, 0], [-0.39225, 0, 0, 0],
           [0, h, 0.10915, 0], [0, -h, 0.09465, 0], [0, 0, 0.0823, 0]]
-    return robot_from_dh("UR5", dh, "RRRRRR", "standard")
+    return robot_from_dh("UR5", ref.DHChain(dh, "RRRRRR", "standard"))
 
 
 def stanford_arm() -> Robot:
-    """The Stanford arm (RRPRRR), standard DH (metres)."""
+    """The Stanford arm (RRPRRR), standard DH (metres; Spong, Hutchinson & Vidyasagar, §3.3)."""
     h = np.pi / 2
     dh = [[0, -h, 0.412, 0], [0, h, 0.154, 0], [0, 0, 0.3, 0],
           [0, -h, 0, 0], [0, h, 0, 0], [0, 0, 0.263, 0]]
-    return robot_from_dh("Stanford arm", dh, "RRPRRR", "standard")
+    return robot_from_dh("Stanford arm", ref.DHChain(dh, "RRPRRR", "standard"))
 
 
 def scara() -> Robot:
-    """A SCARA (RRPR) like the Adept Cobra i600 of seed 004, standard DH (metres)."""
+    """A SCARA (RRPR) like the Adept Cobra i600 of the DH lectures, standard DH (metres)."""
     dh = [[0.325, 0, 0.387, 0], [0.275, np.pi, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]]
-    return robot_from_dh("SCARA", dh, "RRPR", "standard")
+    return robot_from_dh("SCARA", ref.DHChain(dh, "RRPR", "standard"))
 
 
 NAMED = {
-    "seed-rrp": seed_rrp,
-    "seed-prpr": seed_prpr,
-    "seed-ik-workspace": seed_ik_workspace,
+    "lecture-rrp": lecture_rrp,
+    "lecture-prpr": lecture_prpr,
+    "lecture-ik-6r": lecture_ik_6r,
     "planar-2r": planar_2r,
     "planar-3r": planar_3r,
     "puma-560": puma_560,
@@ -371,6 +454,9 @@ NAMED = {
     "stanford": stanford_arm,
     "scara": scara,
 }
+
+#: Earlier names of the lecture robots, still accepted in specs.
+ALIASES = {"seed-rrp": "lecture-rrp", "seed-prpr": "lecture-prpr", "seed-ik-workspace": "lecture-ik-6r"}
 
 
 def named_robot(name: str) -> Robot:
@@ -381,6 +467,7 @@ def named_robot(name: str) -> Robot:
     >>> named_robot("puma-560").joint_types
     'RRRRRR'
     """
+    name = ALIASES.get(name, name)
     if name not in NAMED:
         raise ValueError(f"robot: unknown named robot {name!r}; expected one of {', '.join(NAMED)}")
     return NAMED[name]()
@@ -408,14 +495,13 @@ def nice_link_lengths(rng, k) -> tuple:
     return tuple(float(x) for x in rng.choice([0.5, 1.0, 1.5, 2.0], k))
 
 
-def nearest_transform(T) -> np.ndarray:
-    """A displayed (rounded) transform with its rotation projected onto SO(3) (the nearest rotation, by SVD)."""
-    T = np.array(T, dtype=float)
-    U, _, Vt = np.linalg.svd(T[:3, :3])
-    T[:3, :3] = U @ Vt
-    return T
+def nice_degrees(rng, n) -> np.ndarray:
+    """``n`` angles that are multiples of 15° in [−165°, 165°], as radians.
 
-
-def nice_degrees(rng, n, step=15) -> np.ndarray:
-    """Angles that are multiples of ``step`` degrees in (−180, 180], as radians."""
-    return np.radians(rng.integers(-180 // step + 1, 180 // step + 1, n) * step) + 0.0
+    Examples
+    --------
+    >>> q = np.degrees(nice_degrees(np.random.default_rng(1), 4))
+    >>> bool(np.allclose(q % 15, 0) and np.abs(q).max() <= 165)
+    True
+    """
+    return np.radians(rng.integers(-11, 12, n) * 15.0) + 0.0

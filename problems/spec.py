@@ -1,6 +1,7 @@
 """Assignment specs: one TOML file naming the problems, their options and points.
 
     title = "Homework 3"
+    id = "hw3"                          # optional: the assignment id behind every seed (default: from the title)
     course = "ROB 101"                  # optional
     secret = "..."                      # or secret_file = "...", or secret_env = "KINEGRADE_SECRET"
     [[problems]]
@@ -10,8 +11,11 @@
     [problems.options]                  # optional, per type
     joints = "RRPR"
 
-Per-student seeds are HMAC-SHA256(secret, assignment, student, problem index):
-without the secret nobody can regenerate another student's variant or the key.
+Per-student seeds are HMAC-SHA256(secret, assignment id, student, problem index):
+without the secret nobody can regenerate another student's variant or the key. Exam
+versions have seeds of their own (a separate HMAC message), so no student id can
+collide with an exam version. Give the spec an ``id`` so that fixing a typo in the
+title does not change anyone's problems.
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ from pathlib import Path
 from .model import Instance
 from .registry import generate, problem_type, resolve_options
 
-TOP_KEYS = {"title", "course", "secret", "secret_file", "secret_env", "problems"}
+TOP_KEYS = {"title", "id", "course", "secret", "secret_file", "secret_env", "problems"}
 PROBLEM_KEYS = {"type", "points", "title", "options", "id"}
 
 
@@ -113,6 +117,9 @@ def spec_from_dict(data: dict, base_dir=".") -> Spec:
     if not isinstance(course, str):
         raise ValueError(f"spec: 'course' must be a string; got {course!r}")
     secret = _secret(data, Path(base_dir))
+    assignment = data.get("id", slugify(title))
+    if not isinstance(assignment, str) or slugify(assignment) != assignment:
+        raise ValueError(f"spec: 'id' must be lowercase letters, digits and dashes (it seeds every variant); got {assignment!r}")
     items = data.get("problems")
     if not isinstance(items, list) or not items:
         raise ValueError("spec: 'problems' must be a non-empty list of [[problems]] tables")
@@ -148,7 +155,7 @@ def spec_from_dict(data: dict, base_dir=".") -> Spec:
             raise ValueError(f"spec: {where}.id {pid!r} is used twice")
         ids.add(pid)
         problems.append(ProblemSpec(pid, type_id, float(points), str(item.get("title", pt.title)), options))
-    return Spec(title.strip(), course, tuple(problems), secret, slugify(title))
+    return Spec(title.strip(), course, tuple(problems), secret, assignment)
 
 
 def load_spec(path) -> Spec:
@@ -180,6 +187,19 @@ def student_seed(secret: bytes, assignment: str, student: str, index: int) -> in
     return int.from_bytes(digest[:8], "big") >> 1
 
 
+def exam_seed(secret: bytes, assignment: str, version: int, index: int) -> int:
+    """The seed of problem ``index`` of exam version ``version``: an HMAC message of its own kind.
+
+    Examples
+    --------
+    >>> exam_seed(b"course-secret", "hw3", 1, 0) != student_seed(b"course-secret", "hw3", "version-1", 0)
+    True
+    """
+    message = "\x1f".join(["exam", assignment, str(int(version)), str(index)]).encode()
+    digest = hmac.new(secret, message, hashlib.sha256).digest()
+    return int.from_bytes(digest[:8], "big") >> 1
+
+
 def with_points(instance: Instance, points: float) -> Instance:
     """The instance with ``points`` shared equally among its parts."""
     share = points / len(instance.parts)
@@ -196,6 +216,15 @@ def instance_for(spec: Spec, problem_index: int, student: str) -> Instance:
 def instances_for(spec: Spec, student: str) -> list:
     """Every problem of the assignment, as ``student``'s variants."""
     return [instance_for(spec, k, student) for k in range(len(spec.problems))]
+
+
+def exam_instances(spec: Spec, version: int) -> list:
+    """Every problem of the assignment, as exam version ``version`` (1, 2, ...)."""
+    out = []
+    for k, p in enumerate(spec.problems):
+        seed = exam_seed(spec.secret, spec.slug, version, k)
+        out.append(with_points(generate(p.type, seed, **p.options), p.points))
+    return out
 
 
 def example_spec_path(name: str) -> Path:

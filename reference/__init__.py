@@ -1,11 +1,13 @@
 """kinegrade.reference: the trusted kinematics solver behind every answer key.
 
-Pure math, no I/O, radians, numpy arrays, one argument order (screws, home, angles).
+Pure math, no I/O and no text: numbers in, numbers out; radians; numpy arrays; one argument
+order, the robot first and the joint values last (``fk_space(S, M, theta)``, ``fk_dh(chain, q)``).
 Twists and PoE Jacobians are ``[ω; v]`` (Modern Robotics); the geometric DH
 Jacobian is ``[v; ω]`` at the tool origin in base axes (RVC ``jacob0``).
 """
 
-from .analytic_ik import ik_planar_2r, ik_planar_3r, ik_spherical_wrist, wrap_angle
+from .analytic_ik import ik_planar_2r, ik_planar_3r, ik_spherical_wrist
+from .chain import DHChain
 from .dh import (
     dh_from_degrees,
     dh_to_poe,
@@ -36,17 +38,22 @@ from .se3 import (
     log_rotation,
     log_transform,
     prismatic_screw,
+    project_to_se3,
     revolute_screw,
+    rot_x,
+    rot_z,
     screw_from_axis,
     skew,
     so3_to_vec,
     transform_from_rotation_position,
+    trans_x,
+    trans_z,
     transform_wrench,
     twist_from_matrix,
     twist_matrix,
+    wrap_angle,
 )
 from .statics import LinkForces, joint_torques, propagate_forces
-from .steps import Step
 from .velocity import (
     Ellipsoid,
     LinkVelocities,

@@ -167,8 +167,8 @@ def as_convention(name: str, convention) -> str:
     """The DH convention, ``"standard"`` or ``"modified"``."""
     if convention not in CONVENTIONS:
         raise ValueError(
-            f"{name}: expected 'standard' (Rz·Tz·Tx·Rx, seed 002) or 'modified' "
-            f"(Craig: Rx·Tx·Rz·Tz, seed 004); got {convention!r}"
+            f"{name}: expected 'standard' (Rz·Tz·Tx·Rx) or 'modified' "
+            f"(Craig: Rx·Tx·Rz·Tz); got {convention!r}"
         )
     return convention
 

@@ -297,7 +297,7 @@ def fk_body(screws, M, theta):
 
 
 def jacobian_space_columns(screws, theta):
-    """Columns of J_s: J1 = S1, Ji = [Ad_{e^{[S1]θ1}⋯e^{[S_{i−1}]θ_{i−1}}}] Si; also the full product."""
+    """Columns of J_s: J1 = S1, Ji = [Ad_{e^{[S1]θ1}⋯e^{[S_{i−1}]θ_{i−1}}}] Si (the columns only)."""
     cols = [tuple(screws[0])]
     T = None
     for i in range(1, len(screws)):

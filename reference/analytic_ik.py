@@ -11,28 +11,16 @@ from math import atan2, cos, pi, sin, sqrt
 
 import numpy as np
 
-from ._checks import as_convention, as_dh_table, as_positive, as_scalar, as_transform
-from .dh import fk_dh
+from ._checks import as_positive, as_scalar, as_transform
+from .chain import DHChain
+from .dh import as_chain, fk_dh
+from .se3 import rot_x as _rx, rot_z as _rz, trans_x as _tx, trans_z as _tz, wrap_angle
 
 __all__ = ["ik_planar_2r", "ik_planar_3r", "ik_spherical_wrist", "wrap_angle"]
 
 #: Tolerance on cos θ2 beyond ±1 (and on a vanishing discriminant) within which
 #: a target on the workspace boundary still counts as reached, with one solution.
 BOUNDARY_TOL = 1e-9
-
-
-def wrap_angle(theta):
-    """Angles wrapped to (−π, π].
-
-    Examples
-    --------
-    >>> wrap_angle(3 * np.pi / 2).round(6)
-    np.float64(-1.570796)
-    """
-    t = np.asarray(theta, dtype=float)
-    w = np.mod(t + pi, 2 * pi) - pi
-    w = np.where(np.isclose(w, -pi, rtol=0, atol=1e-15), pi, w)
-    return w + 0.0
 
 
 def _unique(solutions, tol=1e-9):
@@ -48,7 +36,7 @@ def ik_planar_2r(l1, l2, x, y) -> list:
     """Both branches of a planar 2R arm reaching (x, y).
 
     c2 = (x² + y² − l1² − l2²) / (2 l1 l2), θ2 = atan2(±√(1 − c2²), c2),
-    θ1 = atan2(y, x) − atan2(l2 s2, l1 + l2 c2) (Craig; seed 004).
+    θ1 = atan2(y, x) − atan2(l2 s2, l1 + l2 c2) (Craig, ch. 4).
 
     Parameters
     ----------
@@ -116,39 +104,6 @@ def ik_planar_3r(l1, l2, l3, x, y, phi) -> list:
     for t1, t2 in ik_planar_2r(l1, l2, x - l3 * cos(phi), y - l3 * sin(phi)):
         out.append(np.array([t1, t2, phi - t1 - t2]))
     return _unique(out)
-
-
-def _rx(a):
-    c, s = cos(a), sin(a)
-    return np.array([[1.0, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
-
-
-def _tx(a):
-    T = np.eye(4)
-    T[0, 3] = a
-    return T
-
-
-def _tz(d):
-    T = np.eye(4)
-    T[2, 3] = d
-    return T
-
-
-def _as_modified(dh, convention):
-    """A modified-DH table plus base and tool transforms describing the same arm.
-
-    Standard ∏ Rz(θi)Tz(di)Tx(ai)Rx(αi) regroups (Tx and Rx commute) as
-    ∏ Rx(α_{i−1})Tx(a_{i−1}) Rz(θi)Tz(di) with a0 = α0 = 0, times Tx(a_n)Rx(α_n).
-    """
-    if convention == "modified":
-        return dh.copy(), np.eye(4)
-    mod = dh.copy()
-    mod[1:, 0] = dh[:-1, 0]
-    mod[1:, 1] = dh[:-1, 1]
-    mod[0, 0] = mod[0, 1] = 0.0
-    tool = _tx(dh[-1, 0]) @ _rx(dh[-1, 1])
-    return mod, tool
 
 
 def _trig_poly_roots(h, degree):
@@ -224,7 +179,7 @@ def _solve_sin_cos(a, b, c):
     return [base + delta] if delta < 1e-9 else [base + delta, base - delta]
 
 
-def ik_spherical_wrist(dh, T_target, convention) -> list:
+def ik_spherical_wrist(chain, T_target, *legacy) -> list:
     """All IK solutions of a 6R arm whose last three axes intersect (Pieper; PUMA-type).
 
     Kinematic decoupling: the wrist centre (origin of frame 4, Craig) fixes
@@ -235,9 +190,9 @@ def ik_spherical_wrist(dh, T_target, convention) -> list:
 
     Parameters
     ----------
-    dh : array-like, shape (6, 4), columns (a, alpha, d, theta), all joints revolute
-    T_target : array-like, shape (4, 4), desired ^0T_6
-    convention : {"standard", "modified"}
+    chain : DHChain
+        A six-joint arm, all joints revolute.
+    T_target : array-like, shape (4, 4), desired ^0T_6 (^0T_tool when the chain has a tool)
 
     Returns
     -------
@@ -254,19 +209,22 @@ def ik_spherical_wrist(dh, T_target, convention) -> list:
     --------
     The PUMA 560 (Craig's table, metres) at a generic pose has 8 solutions:
 
-    >>> dh = [[0, 0, 0, 0], [0, -np.pi/2, 0, 0], [0.4318, 0, 0.15005, 0],
-    ...       [0.0203, -np.pi/2, 0.4318, 0], [0, np.pi/2, 0, 0], [0, -np.pi/2, 0, 0]]
+    >>> puma = DHChain([[0, 0, 0, 0], [0, -np.pi/2, 0, 0], [0.4318, 0, 0.15005, 0],
+    ...                 [0.0203, -np.pi/2, 0.4318, 0], [0, np.pi/2, 0, 0], [0, -np.pi/2, 0, 0]], "RRRRRR", "modified")
     >>> q = np.array([0.3, -0.5, 0.2, 0.4, 0.6, -0.3])
-    >>> sols = ik_spherical_wrist(dh, fk_dh(dh, q, "RRRRRR", "modified"), "modified")
+    >>> sols = ik_spherical_wrist(puma, fk_dh(puma, q))
     >>> len(sols), any(np.allclose(s, q) for s in sols)
     (8, True)
     """
-    dh = as_dh_table("dh", dh)
-    if dh.shape[0] != 6:
-        raise ValueError(f"dh: expected a 6×4 table of a six-joint arm; got shape {dh.shape}")
-    convention = as_convention("convention", convention)
+    if legacy:  # the old (dh, T_target, convention) form
+        legacy = ("RRRRRR", legacy[0])
+    chain = as_chain("ik_spherical_wrist", chain, legacy)
+    if chain.n != 6 or chain.joints != "RRRRRR":
+        raise ValueError(f"chain: expected a six-joint arm with revolute joints; got joints {chain.joints!r}")
     T = as_transform("T_target", T_target)
-    mod, tool = _as_modified(dh, convention)
+    modified = chain.with_convention("modified")
+    mod = modified.dh.copy()
+    tool = np.eye(4) if modified.tool is None else np.array(modified.tool)
     # Move d6 into the tool (Rz and Tz commute), so frame 6 sits on the wrist centre.
     tool = _tz(mod[5, 2]) @ tool
     mod[5, 2] = 0.0
@@ -337,22 +295,18 @@ def ik_spherical_wrist(dh, T_target, convention) -> list:
     joints = "RRRRRR"
     for t1, t2, t3 in arm:
         q = np.array([t1, t2, t3, 0.0, 0.0, 0.0])
-        T03 = fk_dh(mod[:3], q[:3], "RRR", "modified")
+        T03 = fk_dh(DHChain(mod[:3], "RRR", "modified"), q[:3])
         W = (_rx(al3)[:3, :3]).T @ T03[:3, :3].T @ T06[:3, :3]
         for wrist in _wrist(W, mod[4, 1], mod[5, 1]):
             q = np.array([t1, t2, t3, *(np.array(wrist) - offs[3:])])
             solutions.append(q)
     good = []
+    arm6 = DHChain(mod, joints, "modified")
     for q in _unique(solutions):
-        Tq = fk_dh(mod, q, joints, "modified") @ tool
+        Tq = fk_dh(arm6, q) @ tool
         if np.abs(Tq - T).max() < 1e-9 * max(1.0, np.abs(T[:3, 3]).max()):
             good.append(q)
     return good
-
-
-def _rz(t):
-    c, s = cos(t), sin(t)
-    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1.0, 0], [0, 0, 0, 1.0]])
 
 
 def _wrist(W, al4, al5):

@@ -4,9 +4,12 @@ A DH table ``dh`` is n×4 with columns ``(a, alpha, d, theta)``: the constant
 parts of each row (radians); the joint variable adds to θ for a revolute (R)
 joint and to d for a prismatic (P) joint.
 
-- ``"standard"`` (seed 002, RVC ``Link``): ^{i−1}T_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i);
+Every function takes a :class:`~kinegrade.reference.chain.DHChain` (the arm, built once)
+first and the joint values last: ``fk_dh(chain, q)``.
+
+- ``"standard"`` (Denavit–Hartenberg; Corke's RVC ``Link``): ^{i−1}T_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i);
   joint i moves about/along z_{i−1}.
-- ``"modified"`` (Craig, seed 004): row i holds (a_{i−1}, α_{i−1}, d_i, θ_i) and
+- ``"modified"`` (Craig, *Introduction to Robotics*, ch. 3): row i holds (a_{i−1}, α_{i−1}, d_i, θ_i) and
   ^{i−1}T_i = Rx(α_{i−1}) Tx(a_{i−1}) Rz(θ_i) Tz(d_i); joint i moves about/along z_i.
 
 The geometric Jacobian has rows ``[v; ω]``: v is the velocity of the origin of
@@ -21,18 +24,15 @@ from math import cos, sin
 
 import numpy as np
 
-from ._checks import (
-    as_angles,
-    as_convention,
-    as_dh_table,
-    as_float_array,
-    as_joints,
-    as_scalar,
-    as_vector,
-)
+import warnings
+
+from ._checks import as_angles, as_convention, as_dh_table, as_float_array, as_scalar, as_vector
+from .chain import DHChain
 from .se3 import adjoint, inverse_transform, prismatic_screw, revolute_screw
 
 __all__ = [
+    "DHChain",
+    "as_chain",
     "transform_from_dh",
     "link_transforms",
     "frames_dh",
@@ -94,77 +94,94 @@ def transform_from_dh(a, alpha, d, theta, convention) -> np.ndarray:
     )
 
 
-def _check(dh, q, joints, convention):
-    dh = as_dh_table("dh", dh)
-    n = dh.shape[0]
-    joints = as_joints("joints", joints, n)
-    convention = as_convention("convention", convention)
-    q = as_angles("q", q, n)
-    return dh, q, joints, convention
+def _legacy(func, dh, joints, convention, tool=None) -> DHChain:
+    warnings.warn(
+        f"{func}(dh, ..., joints, convention) is deprecated: build the arm once with "
+        f"DHChain(dh, joints, convention) and call {func}(chain, ...)",
+        DeprecationWarning, stacklevel=3,
+    )
+    return DHChain(dh, joints, convention, tool)
 
 
-def _rows(dh, q, joints):
+def as_chain(func: str, chain, legacy=(), tool=None) -> DHChain:
+    """``chain`` when it is a :class:`DHChain`; the old ``(dh, …, joints, convention)`` form
+    is still read, with a DeprecationWarning, for one release."""
+    if isinstance(chain, DHChain):
+        if tool is not None:
+            raise ValueError(f"{func}: got a DHChain and a tool; give the tool to the chain (DHChain(..., tool=T))")
+        if legacy:
+            raise ValueError(f"{func}: got a DHChain and extra arguments {legacy!r}; the chain holds joints and convention")
+        return chain
+    if len(legacy) != 2:
+        raise ValueError(f"chain: expected a DHChain (DHChain(dh, joints, convention)); got {type(chain).__name__}")
+    return _legacy(func, chain, legacy[0], legacy[1], tool)
+
+
+def _rows(chain: DHChain, q):
     """(a, alpha, d, theta) per row with the joint variables added."""
-    rows = dh.copy()
-    for i, kind in enumerate(joints):
+    rows = chain.dh.copy()
+    for i, kind in enumerate(chain.joints):
         rows[i, 3 if kind == "R" else 2] += q[i]
     return rows
 
 
-def link_transforms(dh, q, joints, convention) -> list:
-    """Every link transform ^{i−1}T_i, i = 1..n, at joint values q.
+def link_transforms(chain, q, *legacy) -> list:
+    """Every link transform ^{i−1}T_i, i = 1..n, at joint values q (the tool not included).
 
     Parameters
     ----------
-    dh : array-like, shape (n, 4), columns (a, alpha, d, theta)
+    chain : DHChain
     q : array-like, shape (n,)
-    joints : str, n letters R or P
-    convention : {"standard", "modified"}
 
     Returns
     -------
-    list of ndarray, shape (4, 4)
+    list of n ndarrays, shape (4, 4)
 
     Examples
     --------
-    >>> [float(T[0, 3]) for T in link_transforms([[3, 0, 0, 0], [4, 0, 0, 0]], [0, 0], "RR", "standard")]
+    >>> arm = DHChain([[3, 0, 0, 0], [4, 0, 0, 0]], "RR", "standard")
+    >>> [float(T[0, 3]) for T in link_transforms(arm, [0, 0])]
     [3.0, 4.0]
     """
-    dh, q, joints, convention = _check(dh, q, joints, convention)
-    return [_link(*row, convention) for row in _rows(dh, q, joints).tolist()]
+    chain = as_chain("link_transforms", chain, legacy)
+    q = as_angles("q", q, chain.n)
+    return [_link(*row, chain.convention) for row in _rows(chain, q).tolist()]
 
 
-def frames_dh(dh, q, joints, convention) -> list:
-    """The poses ^0T_i of every link frame, i = 0..n (^0T_0 = I).
+def frames_dh(chain, q, *legacy) -> list:
+    """The poses ^0T_i of every link frame, i = 0..n (^0T_0 = I), then the tool frame if any.
 
     Parameters
     ----------
-    dh, q, joints, convention : as for :func:`fk_dh`
+    chain : DHChain
+    q : array-like, shape (n,)
 
     Returns
     -------
-    list of n + 1 ndarrays, shape (4, 4)
+    list of n + 1 (n + 2 with a tool) ndarrays, shape (4, 4)
 
     Examples
     --------
-    >>> [T[:2, 3].tolist() for T in frames_dh([[1, 0, 0, 0], [1, 0, 0, 0]], [0, np.pi / 2], "RR", "standard")][2]
+    >>> arm = DHChain([[1, 0, 0, 0], [1, 0, 0, 0]], "RR", "standard")
+    >>> [T[:2, 3].tolist() for T in frames_dh(arm, [0, np.pi / 2])][2]
     [1.0, 1.0]
     """
+    chain = as_chain("frames_dh", chain, legacy)
     frames = [np.eye(4)]
-    for T in link_transforms(dh, q, joints, convention):
+    for T in link_transforms(chain, q):
         frames.append(frames[-1] @ T)
+    if chain.tool is not None:
+        frames.append(frames[-1] @ chain.tool)
     return frames
 
 
-def fk_dh(dh, q, joints, convention) -> np.ndarray:
-    """The pose ^0T_n of the last link frame from a DH table.
+def fk_dh(chain, q, *legacy) -> np.ndarray:
+    """The pose ^0T_n of the last link frame (^0T_tool when the chain has a tool).
 
     Parameters
     ----------
-    dh : array-like, shape (n, 4), columns (a, alpha, d, theta), radians
-    q : array-like, shape (n,), joint variables
-    joints : str, n letters R or P
-    convention : {"standard", "modified"}
+    chain : DHChain
+    q : array-like, shape (n,), joint variables (radians for revolute joints)
 
     Returns
     -------
@@ -172,18 +189,18 @@ def fk_dh(dh, q, joints, convention) -> np.ndarray:
 
     Examples
     --------
-    The seed-002 two-link arm (a1 = a2 = 0.5) at q = (45°, 170°):
+    A two-link planar arm (a1 = a2 = 0.5) at q = (45°, 170°):
 
-    >>> T = fk_dh([[0.5, 0, 0, 0], [0.5, 0, 0, 0]], np.radians([45, 170]), "RR", "standard")
-    >>> T[:2, :2].round(4)
+    >>> arm = DHChain([[0.5, 0, 0, 0], [0.5, 0, 0, 0]], "RR", "standard")
+    >>> fk_dh(arm, np.radians([45, 170]))[:2, :2].round(4)
     array([[-0.8192,  0.5736],
            [-0.5736, -0.8192]])
     """
-    return frames_dh(dh, q, joints, convention)[-1]
+    return frames_dh(as_chain("fk_dh", chain, legacy), q)[-1]
 
 
-def jacobian_dh(dh, q, joints, convention) -> np.ndarray:
-    """The geometric Jacobian [v; ω] of the last frame's origin, in base axes.
+def jacobian_dh(chain, q, *legacy) -> np.ndarray:
+    """The geometric Jacobian [v; ω] of the last frame's origin (the tool's, if any), in base axes.
 
     Column i is [z × (o_n − o); z] for a revolute joint and [z; 0] for a
     prismatic one, where z, o are the joint's axis and a point on it in the
@@ -191,10 +208,8 @@ def jacobian_dh(dh, q, joints, convention) -> np.ndarray:
 
     Parameters
     ----------
-    dh : array-like, shape (n, 4)
+    chain : DHChain
     q : array-like, shape (n,)
-    joints : str
-    convention : {"standard", "modified"}
 
     Returns
     -------
@@ -202,18 +217,17 @@ def jacobian_dh(dh, q, joints, convention) -> np.ndarray:
 
     Examples
     --------
-    >>> J = jacobian_dh([[0.5, 0, 0, 0], [0.5, 0, 0, 0]], np.radians([45, 170]), "RR", "standard")
-    >>> J[:2].round(4)
+    >>> arm = DHChain([[0.5, 0, 0, 0], [0.5, 0, 0, 0]], "RR", "standard")
+    >>> jacobian_dh(arm, np.radians([45, 170]))[:2].round(4)
     array([[-0.0668,  0.2868],
            [-0.056 , -0.4096]])
     """
-    dh, q, joints, convention = _check(dh, q, joints, convention)
-    frames = frames_dh(dh, q, joints, convention)
+    chain = as_chain("jacobian_dh", chain, legacy)
+    frames = frames_dh(chain, q)
     o_n = frames[-1][:3, 3]
-    n = len(joints)
-    J = np.zeros((6, n))
-    for i, kind in enumerate(joints):
-        F = frames[i] if convention == "standard" else frames[i + 1]
+    J = np.zeros((6, chain.n))
+    for i, kind in enumerate(chain.joints):
+        F = frames[i] if chain.convention == "standard" else frames[i + 1]
         z, o = F[:3, 2], F[:3, 3]
         if kind == "R":
             J[:3, i] = np.cross(z, o_n - o)
@@ -223,17 +237,15 @@ def jacobian_dh(dh, q, joints, convention) -> np.ndarray:
     return J + 0.0
 
 
-def dh_to_poe(dh, joints, convention):
-    """The PoE description (S, B, M) of a DH robot.
+def dh_to_poe(chain, *legacy):
+    """The PoE description (S, B, M) of a DH arm.
 
-    M = ^0T_n at q = 0; S_i is the joint's axis at q = 0 in the base frame;
-    B = [Ad_{M⁻¹}] S. Then fk_space(S, M, q) = fk_dh(dh, q, joints, convention).
+    M = ^0T_n (or ^0T_tool) at q = 0; S_i is the joint's axis at q = 0 in the base
+    frame; B = [Ad_{M⁻¹}] S. Then fk_space(S, M, q) = fk_dh(chain, q).
 
     Parameters
     ----------
-    dh : array-like, shape (n, 4)
-    joints : str
-    convention : {"standard", "modified"}
+    chain : DHChain
 
     Returns
     -------
@@ -243,28 +255,25 @@ def dh_to_poe(dh, joints, convention):
 
     Examples
     --------
-    >>> S, B, M = dh_to_poe([[1, 0, 0, 0], [1, 0, 0, 0]], "RR", "standard")
+    >>> S, B, M = dh_to_poe(DHChain([[1, 0, 0, 0], [1, 0, 0, 0]], "RR", "standard"))
     >>> S.T.tolist()
     [[0.0, 0.0, 1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0, -1.0, 0.0]]
     >>> M[:3, 3].tolist()
     [2.0, 0.0, 0.0]
     """
-    dh = as_dh_table("dh", dh)
-    n = dh.shape[0]
-    joints = as_joints("joints", joints, n)
-    convention = as_convention("convention", convention)
-    frames = frames_dh(dh, np.zeros(n), joints, convention)
+    chain = as_chain("dh_to_poe", chain, legacy)
+    frames = frames_dh(chain, np.zeros(chain.n))
     M = frames[-1]
-    S = np.zeros((6, n))
-    for i, kind in enumerate(joints):
-        F = frames[i] if convention == "standard" else frames[i + 1]
+    S = np.zeros((6, chain.n))
+    for i, kind in enumerate(chain.joints):
+        F = frames[i] if chain.convention == "standard" else frames[i + 1]
         z, o = F[:3, 2], F[:3, 3]
         S[:, i] = revolute_screw(z, o) if kind == "R" else prismatic_screw(z)
     B = adjoint(inverse_transform(M)) @ S
     return S + 0.0, B + 0.0, M
 
 
-def dh_from_degrees(dh, joints=None) -> np.ndarray:
+def dh_from_degrees(dh) -> np.ndarray:
     """A DH table with alpha (and theta) converted from degrees to radians.
 
     Parameters

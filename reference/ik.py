@@ -1,7 +1,7 @@
 """Numerical inverse kinematics: classic Newton–Raphson and a robust solver.
 
 ``ik_body``/``ik_space`` keep the semantics students know from Modern Robotics'
-``IKinBody``/``IKinSpace`` (seed 000): θ ← θ + J†V with the body twist
+``IKinBody``/``IKinSpace`` (Lynch & Park, §6.2): θ ← θ + J†V with the body twist
 V_b = log(T_sb⁻¹ T_sd) (or V_s = [Ad_{T_sb}] V_b), stopping when
 ‖ω‖ ≤ eomg and ‖v‖ ≤ ev, at most ``max_iterations`` steps, no damping, no
 angle wrapping. They also return the iteration count and every iterate.
@@ -207,7 +207,8 @@ def ik_space(S, M, T_sd, theta0, eomg=1e-3, ev=1e-3, max_iterations=20) -> IKRes
 
 
 def _wrap(theta, revolute):
-    return [((t + pi) % (2.0 * pi)) - pi if r else t for t, r in zip(theta, revolute)]
+    """Revolute angles wrapped to (−π, π] (as :func:`~kinegrade.reference.se3.wrap_angle`)."""
+    return [pi - ((pi - t) % (2.0 * pi)) if r else t for t, r in zip(theta, revolute)]
 
 
 def solve_ik(

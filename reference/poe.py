@@ -41,7 +41,7 @@ def fk_space(S, M, theta) -> np.ndarray:
 
     Examples
     --------
-    The seed's RRP robot (joint 1 and 2 about −z, joint 3 along −z):
+    The lecture's RRP robot (joint 1 and 2 about −z, joint 3 along −z):
 
     >>> S = [[0, 0, 0], [0, 0, 0], [-1, -1, 0], [0, 0, 0], [-2, -2, 0], [0, 0, -1]]
     >>> M = [[0, 1, 0, 0], [1, 0, 0, 0], [0, 0, -1, -6], [0, 0, 0, 1]]
@@ -98,7 +98,7 @@ def jacobian_space(S, theta) -> np.ndarray:
 
     Examples
     --------
-    The seed's PRPR robot at θ = (0, 0.5, 0.75, 1), third column:
+    The lecture's PRPR robot at θ = (0, 0.5, 0.75, 1), third column:
 
     >>> S = [[0, -1, 0, -1], [0, 0, 0, 0], [0, 0, 0, 0],
     ...      [-1, 0, 0, 0], [0, 0, 1, 0], [0, 2, 0, 6]]

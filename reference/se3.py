@@ -1,6 +1,6 @@
 """Rigid-body motions: so(3)/se(3) matrices, screws, exponentials, logarithms, adjoints.
 
-Conventions (Modern Robotics, seed 000): twists and screws are 6-vectors
+Conventions (Modern Robotics, Lynch & Park 2017, ch. 3): twists and screws are 6-vectors
 ``[ω; v]``; a screw axis through point ``q`` with direction ``ŝ`` and pitch
 ``h`` is ``S = [ŝ; −ŝ × q + h ŝ]``; ``[Ad_T] = [[R, 0], [[p]R, R]]``.
 Angles are in radians. Vectors are 1-D arrays here; answers written for
@@ -39,6 +39,12 @@ __all__ = [
     "inverse_transform",
     "transform_from_rotation_position",
     "transform_wrench",
+    "project_to_se3",
+    "rot_x",
+    "rot_z",
+    "trans_x",
+    "trans_z",
+    "wrap_angle",
 ]
 
 
@@ -102,7 +108,7 @@ def twist_matrix(V) -> np.ndarray:
 
     Examples
     --------
-    >>> twist_matrix([0, 0, -1, 0, -2, 0])   # seed 000, RRP joint 1
+    >>> twist_matrix([0, 0, -1, 0, -2, 0])   # the lecture's RRP robot, joint 1
     array([[ 0.,  1.,  0.,  0.],
            [-1.,  0.,  0., -2.],
            [ 0.,  0.,  0.,  0.],
@@ -158,7 +164,7 @@ def revolute_screw(axis, point, pitch=0.0) -> np.ndarray:
 
     Examples
     --------
-    >>> revolute_screw([0, 0, -1], [-2, 0, -2])   # seed 000, RRP joint 1 in {s}
+    >>> revolute_screw([0, 0, -1], [-2, 0, -2])   # the lecture's RRP robot, joint 1 in {s}
     array([ 0.,  0., -1.,  0., -2.,  0.])
     """
     w = as_vector("axis", axis, 3)
@@ -422,3 +428,101 @@ def transform_wrench(T_ba, F_b) -> np.ndarray:
     """
     F = as_vector("F_b", F_b, 6)
     return adjoint(T_ba).T @ F + 0.0
+
+
+def project_to_se3(T) -> np.ndarray:
+    """The transform nearest to ``T``: its rotation block projected onto SO(3) by SVD.
+
+    Used when a transform is shown rounded: the key is computed from the nearest
+    exact transform to what the student reads (Modern Robotics' ``ProjectToSE3``).
+
+    Parameters
+    ----------
+    T : array-like, shape (4, 4)
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+
+    Examples
+    --------
+    >>> T = project_to_se3([[0.7071, -0.7071, 0, 1], [0.7071, 0.7071, 0, 2], [0, 0, 1, 3], [0, 0, 0, 1]])
+    >>> bool(np.allclose(T[:3, :3].T @ T[:3, :3], np.eye(3))), T[:3, 3].tolist()
+    (True, [1.0, 2.0, 3.0])
+    """
+    T = as_float_array("T", T)
+    if T.shape != (4, 4):
+        raise ValueError(f"T: expected a 4×4 transform; got shape {T.shape}")
+    U, _, Vt = np.linalg.svd(T[:3, :3])
+    out = np.array(T, dtype=float)
+    R = U @ Vt
+    if np.linalg.det(R) < 0:
+        raise ValueError("T: its rotation block is closer to a reflection than to a rotation")
+    out[:3, :3] = R
+    out[3] = [0.0, 0.0, 0.0, 1.0]
+    return out + 0.0
+
+
+def rot_x(angle) -> np.ndarray:
+    """The 4×4 rotation about x by ``angle`` (radians).
+
+    Examples
+    --------
+    >>> rot_x(np.pi / 2).round(12)[1:3, 1:3] + 0.0
+    array([[ 0., -1.],
+           [ 1.,  0.]])
+    """
+    c, s = np.cos(as_scalar("angle", angle)), np.sin(as_scalar("angle", angle))
+    return np.array([[1.0, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]]) + 0.0
+
+
+def rot_z(angle) -> np.ndarray:
+    """The 4×4 rotation about z by ``angle`` (radians).
+
+    Examples
+    --------
+    >>> rot_z(np.pi / 2).round(12)[:2, :2] + 0.0
+    array([[ 0., -1.],
+           [ 1.,  0.]])
+    """
+    c, s = np.cos(as_scalar("angle", angle)), np.sin(as_scalar("angle", angle))
+    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1.0, 0], [0, 0, 0, 1.0]]) + 0.0
+
+
+def trans_x(distance) -> np.ndarray:
+    """The 4×4 translation by ``distance`` along x.
+
+    Examples
+    --------
+    >>> trans_x(2.0)[:3, 3]
+    array([2., 0., 0.])
+    """
+    T = np.eye(4)
+    T[0, 3] = as_scalar("distance", distance)
+    return T
+
+
+def trans_z(distance) -> np.ndarray:
+    """The 4×4 translation by ``distance`` along z.
+
+    Examples
+    --------
+    >>> trans_z(2.0)[:3, 3]
+    array([0., 0., 2.])
+    """
+    T = np.eye(4)
+    T[2, 3] = as_scalar("distance", distance)
+    return T
+
+
+def wrap_angle(theta):
+    """Angles wrapped to (−π, π], the one convention of both IK solvers.
+
+    Examples
+    --------
+    >>> float(wrap_angle(3 * np.pi / 2).round(6)), float(wrap_angle(-np.pi)), float(wrap_angle(np.pi))
+    (-1.570796, 3.141592653589793, 3.141592653589793)
+    """
+    t = np.asarray(theta, dtype=float)
+    w = np.pi - np.mod(np.pi - t, 2 * np.pi)
+    return w + 0.0

@@ -3,7 +3,7 @@
 τ = Jᵀ F holds for any Jacobian paired with the wrench in the matching row
 order and frame: a PoE J_s/J_b with F = [m; f] in {s}/{b} (Modern Robotics),
 or the geometric DH Jacobian [v; ω] with F = [f; n] at the tip origin in base
-axes (Craig, seed 004).
+axes (Craig, §5.9).
 """
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import as_angles, as_convention, as_dh_table, as_float_array, as_joints, as_transform, as_vector
-from .dh import link_transforms
+from ._checks import as_angles, as_float_array, as_vector
+from .dh import as_chain, link_transforms
 
 __all__ = ["joint_torques", "LinkForces", "propagate_forces"]
 
@@ -63,7 +63,7 @@ class LinkForces:
     tau: np.ndarray
 
 
-def propagate_forces(dh, q, F_tip, joints, convention="modified", tool=None) -> LinkForces:
+def propagate_forces(chain, q, F_tip, *legacy, convention="modified", tool=None) -> LinkForces:
     """Force and moment balance from the tip back to the base (Craig's iteration).
 
     ^if_i = ^i_{i+1}R ^{i+1}f_{i+1} and ^in_i = ^i_{i+1}R ^{i+1}n_{i+1} + ^iP_{i+1} × ^if_i;
@@ -72,13 +72,11 @@ def propagate_forces(dh, q, F_tip, joints, convention="modified", tool=None) -> 
 
     Parameters
     ----------
-    dh : array-like, shape (n, 4)
+    chain : DHChain
+        With its ``tool`` (^nT_tool) when the force acts at a tool frame.
     q : array-like, shape (n,)
     F_tip : array-like, shape (6,), [f; n] exerted *by* the tip on the
-        environment, in the tip frame (frame n, or the tool frame when given)
-    joints : str
-    convention : {"standard", "modified"}
-    tool : array-like, shape (4, 4), optional, ^nT_tool
+        environment, in the tip frame (frame n, or the tool frame when the chain has one)
 
     Returns
     -------
@@ -88,20 +86,19 @@ def propagate_forces(dh, q, F_tip, joints, convention="modified", tool=None) -> 
     --------
     Craig's two-link example: τ1 = l1 s2 fx + (l2 + l1 c2) fy, τ2 = l2 fy.
 
-    >>> r = propagate_forces([[0, 0, 0, 0], [1, 0, 0, 0]], [0, np.pi / 2], [2, 3, 0, 0, 0, 0], "RR",
-    ...                      tool=[[1, 0, 0, 1], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
-    >>> r.tau   # l1 = l2 = 1: τ1 = 2 + 3, τ2 = 3
+    >>> from kinegrade.reference import DHChain
+    >>> arm = DHChain([[0, 0, 0, 0], [1, 0, 0, 0]], "RR", "modified",
+    ...               tool=[[1, 0, 0, 1], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+    >>> propagate_forces(arm, [0, np.pi / 2], [2, 3, 0, 0, 0, 0]).tau   # l1 = l2 = 1: τ1 = 2 + 3, τ2 = 3
     array([5., 3.])
     """
-    dh = as_dh_table("dh", dh)
-    n_joints = dh.shape[0]
-    joints = as_joints("joints", joints, n_joints)
-    convention = as_convention("convention", convention)
+    chain = as_chain("propagate_forces", chain, (legacy + (convention,))[:2] if legacy else (), tool)
+    joints, convention, n_joints = chain.joints, chain.convention, chain.n
     q = as_angles("q", q, n_joints)
     F = as_vector("F_tip", F_tip, 6)
-    links = link_transforms(dh, q, joints, convention)
-    if tool is not None:
-        links.append(as_transform("tool", tool))
+    links = link_transforms(chain, q)
+    if chain.tool is not None:
+        links.append(chain.tool)
     f, m = F[:3].copy(), F[3:].copy()
     fs, ns = [f], [m]
     # frames 0..k: walk from the last frame back; (f, m) act on the link ending at frame i+1

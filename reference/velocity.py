@@ -10,8 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import as_angles, as_convention, as_dh_table, as_float_array, as_joints, as_transform, as_vector
-from .dh import link_transforms
+from ._checks import as_angles, as_float_array, as_vector
+from .dh import as_chain, link_transforms
 
 __all__ = [
     "joint_rates",
@@ -47,7 +47,7 @@ def joint_rates(J, V, rows=None) -> np.ndarray:
     """θ̇ giving the tip velocity V: J[rows] θ̇ = V[rows].
 
     Square systems are solved exactly; an under-actuated arm keeps only the
-    ``rows`` it can control (seed 002: drop the uncontrolled rows); a redundant
+    ``rows`` it can control (drop the rows of the uncontrolled directions); a redundant
     arm gets the minimum-norm rates J⁺V.
 
     Parameters
@@ -69,10 +69,10 @@ def joint_rates(J, V, rows=None) -> np.ndarray:
 
     Examples
     --------
-    Seed 002, example 3: the 2-link arm at (45°, 170°), tip moving at 0.1 along x:
+    The lecture's 2-link arm example: at (45°, 170°), tip moving at 0.1 along x:
 
-    >>> from kinegrade.reference.dh import jacobian_dh
-    >>> J = jacobian_dh([[0.5, 0, 0, 0], [0.5, 0, 0, 0]], np.radians([45, 170]), "RR", "standard")
+    >>> from kinegrade.reference import DHChain, jacobian_dh
+    >>> J = jacobian_dh(DHChain([[0.5, 0, 0, 0], [0.5, 0, 0, 0]], "RR", "standard"), np.radians([45, 170]))
     >>> joint_rates(J, [0.1, 0], rows=[0, 1]).round(4)
     array([-0.9435,  0.129 ])
     """
@@ -98,7 +98,7 @@ def joint_rates(J, V, rows=None) -> np.ndarray:
 def max_tip_speed(J, limits, direction, mode="component") -> float:
     """The fastest tip speed along ``direction`` with |θ̇_i| ≤ limits_i.
 
-    ``mode="component"`` (seed 002, example 4) maximizes the velocity component
+    ``mode="component"`` (the lecture's joint-rate-limit example) maximizes the velocity component
     dᵀJθ̇ with the other components free: Σ_i |dᵀJ_i| limit_i.
     ``mode="pure"`` maximizes s with Jθ̇ = s d exactly (the tip moves only along
     d), a linear program solved with scipy's ``linprog``.
@@ -116,7 +116,7 @@ def max_tip_speed(J, limits, direction, mode="component") -> float:
 
     Examples
     --------
-    Seed 002, example 4, with the seed's rounded Jacobian row for v_x (its 7.072;
+    The lecture's joint-rate-limit example, with its rounded Jacobian row for v_x (its 7.072;
     the exact Jacobian gives 20 a1 sin 45° = 7.0711):
 
     >>> round(max_tip_speed([[-0.0668, 0.2868]], 20, [1]), 3)
@@ -262,8 +262,8 @@ def singularity_analysis(J, tol=1e-9) -> SingularityAnalysis:
     --------
     A stretched-out 2R arm (θ2 = 0) cannot move its tip along the arm:
 
-    >>> from kinegrade.reference.dh import jacobian_dh
-    >>> a = singularity_analysis(jacobian_dh([[1, 0, 0, 0], [1, 0, 0, 0]], [0, 0], "RR", "standard")[:2])
+    >>> from kinegrade.reference import DHChain, jacobian_dh
+    >>> a = singularity_analysis(jacobian_dh(DHChain([[1, 0, 0, 0], [1, 0, 0, 0]], "RR", "standard"), [0, 0])[:2])
     >>> a.singular, a.rank, np.abs(a.lost_directions.ravel()).round(6)
     (True, 1, array([1., 0.]))
     """
@@ -290,7 +290,7 @@ def is_singular(J, tol=1e-9) -> bool:
 
 @dataclass(frozen=True)
 class LinkVelocities:
-    """Link-by-link velocities (Craig's propagation, seed 004).
+    """Link-by-link velocities (Craig's propagation, §5.6).
 
     Attributes
     ----------
@@ -308,8 +308,8 @@ class LinkVelocities:
     v_base: np.ndarray
 
 
-def propagate_velocities(dh, q, q_dot, joints, convention="modified", tool=None) -> LinkVelocities:
-    """ω and v link by link from the base (at rest) to the tip.
+def propagate_velocities(chain, q, q_dot, *legacy, convention="modified", tool=None) -> LinkVelocities:
+    """ω and v link by link from the base (at rest) to the tip (the tool frame, if the chain has one).
 
     Modified (Craig): ^{i+1}ω_{i+1} = ^{i+1}_iR ^iω_i + θ̇_{i+1} ẑ and
     ^{i+1}v_{i+1} = ^{i+1}_iR (^iv_i + ^iω_i × ^iP_{i+1}) (+ ḋ_{i+1} ẑ for a prismatic
@@ -318,13 +318,10 @@ def propagate_velocities(dh, q, q_dot, joints, convention="modified", tool=None)
 
     Parameters
     ----------
-    dh : array-like, shape (n, 4)
+    chain : DHChain
+        Its ``tool`` (^nT_tool), when set, is a frame fixed to the last link, e.g.
+        Craig's frame {3} at the tip of a 2-link arm.
     q, q_dot : array-like, shape (n,)
-    joints : str
-    convention : {"standard", "modified"}
-    tool : array-like, shape (4, 4), optional
-        A frame fixed to the last link (^nT_tool), e.g. Craig's frame {3} at the
-        tip of a 2-link arm.
 
     Returns
     -------
@@ -334,20 +331,20 @@ def propagate_velocities(dh, q, q_dot, joints, convention="modified", tool=None)
     --------
     Craig's two-link example, tip frame {3} = Tx(l2) on link 2 (l1 = 1, l2 = 0.5):
 
-    >>> r = propagate_velocities([[0, 0, 0, 0], [1, 0, 0, 0]], [0, np.pi / 2], [1, 0], "RR",
-    ...                          tool=[[1, 0, 0, 0.5], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+    >>> from kinegrade.reference import DHChain
+    >>> arm = DHChain([[0, 0, 0, 0], [1, 0, 0, 0]], "RR", "modified",
+    ...               tool=[[1, 0, 0, 0.5], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+    >>> r = propagate_velocities(arm, [0, np.pi / 2], [1, 0])
     >>> r.v[-1].round(6) + 0.0   # [l1 s2 θ̇1, l1 c2 θ̇1 + l2 (θ̇1 + θ̇2), 0]
     array([1. , 0.5, 0. ])
     """
-    dh = as_dh_table("dh", dh)
-    n = dh.shape[0]
-    joints = as_joints("joints", joints, n)
-    convention = as_convention("convention", convention)
+    chain = as_chain("propagate_velocities", chain, (legacy + (convention,))[:2] if legacy else (), tool)
+    joints, convention, n = chain.joints, chain.convention, chain.n
     q = as_angles("q", q, n)
     q_dot = as_angles("q_dot", q_dot, n)
-    links = link_transforms(dh, q, joints, convention)
-    if tool is not None:
-        links.append(as_transform("tool", tool))
+    links = link_transforms(chain, q)
+    if chain.tool is not None:
+        links.append(chain.tool)
     z = np.array([0.0, 0.0, 1.0])
     omegas, vs = [np.zeros(3)], [np.zeros(3)]
     R_0 = np.eye(3)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from kinegrade.reference import fk_dh, ik_planar_2r, ik_planar_3r, ik_spherical_wrist, wrap_angle
+from kinegrade.reference import DHChain, fk_dh, ik_planar_2r, ik_planar_3r, ik_spherical_wrist, wrap_angle
 
 PUMA = np.array([[0, 0, 0, 0], [0, -np.pi / 2, 0, 0], [0.4318, 0, 0.15005, 0],
                  [0.0203, -np.pi / 2, 0.4318, 0], [0, np.pi / 2, 0, 0], [0, -np.pi / 2, 0, 0]])
@@ -44,12 +44,12 @@ def test_planar_3r(seed):
     l = rng.uniform(0.2, 2, 3)
     q = rng.uniform(-np.pi, np.pi, 3)
     dh = np.array([[l[0], 0, 0, 0], [l[1], 0, 0, 0], [l[2], 0, 0, 0]])
-    T = fk_dh(dh, q, "RRR", "standard")
+    T = fk_dh(DHChain(dh, "RRR", "standard"), q)
     phi = q.sum()
     sols = ik_planar_3r(*l, T[0, 3], T[1, 3], phi)
     assert any(np.abs(wrap_angle(s - q)).max() < 1e-7 for s in sols)
     for s in sols:
-        assert np.abs(fk_dh(dh, s, "RRR", "standard") - T).max() < 1e-9
+        assert np.abs(fk_dh(DHChain(dh, "RRR", "standard"), s) - T).max() < 1e-9
 
 
 def test_puma_has_eight_distinct_branches_that_match_the_slides():
@@ -57,11 +57,11 @@ def test_puma_has_eight_distinct_branches_that_match_the_slides():
     a2, a3, d3, d4 = 0.4318, 0.0203, 0.15005, 0.4318
     for _ in range(200):
         q = rng.uniform(-np.pi, np.pi, 6)
-        T = fk_dh(PUMA, q, "RRRRRR", "modified")
-        sols = ik_spherical_wrist(PUMA, T, "modified")
+        T = fk_dh(DHChain(PUMA, "RRRRRR", "modified"), q)
+        sols = ik_spherical_wrist(DHChain(PUMA, "RRRRRR", "modified"), T)
         assert len(sols) == 8
         for s in sols:
-            assert np.abs(fk_dh(PUMA, s, "RRRRRR", "modified") - T).max() < 1e-9
+            assert np.abs(fk_dh(DHChain(PUMA, "RRRRRR", "modified"), s) - T).max() < 1e-9
         assert any(np.abs(wrap_angle(s - q)).max() < 1e-7 for s in sols)
         for i in range(8):
             for j in range(i):
@@ -88,32 +88,32 @@ def test_random_spherical_wrist_arms(convention):
         else:
             dh[3, 0] = dh[4, 0] = dh[4, 2] = 0
         q = rng.uniform(-np.pi, np.pi, 6)
-        T = fk_dh(dh, q, "RRRRRR", convention)
-        sols = ik_spherical_wrist(dh, T, convention)
+        T = fk_dh(DHChain(dh, "RRRRRR", convention), q)
+        sols = ik_spherical_wrist(DHChain(dh, "RRRRRR", convention), T)
         assert any(np.abs(wrap_angle(s - q)).max() < 1e-6 for s in sols)
         assert len(sols) % 2 == 0 and len(sols) <= 8
         for s in sols:
-            assert np.abs(fk_dh(dh, s, "RRRRRR", convention) - T).max() < 1e-8
+            assert np.abs(fk_dh(DHChain(dh, "RRRRRR", convention), s) - T).max() < 1e-8
 
 
 def test_unreachable_and_non_spherical():
     T = np.eye(4)
     T[:3, 3] = [5, 0, 0]
-    assert ik_spherical_wrist(PUMA, T, "modified") == []
+    assert ik_spherical_wrist(DHChain(PUMA, "RRRRRR", "modified"), T) == []
     bent = PUMA.copy()
     bent[4, 0] = 0.1
     with pytest.raises(ValueError, match="spherical wrist"):
-        ik_spherical_wrist(bent, np.eye(4), "modified")
+        ik_spherical_wrist(DHChain(bent, "RRRRRR", "modified"), np.eye(4))
     planar = PUMA.copy()
     planar[1, 1] = planar[2, 1] = 0
     with pytest.raises(ValueError, match="parallel"):
-        ik_spherical_wrist(planar, np.eye(4), "modified")
+        ik_spherical_wrist(DHChain(planar, "RRRRRR", "modified"), np.eye(4))
 
 
 def test_wrist_singular_target_returns_a_valid_representative():
     q = np.array([0.3, -0.5, 0.2, 0.0, 0.0, 0.4])  # θ5 = 0: axes 4 and 6 line up
-    T = fk_dh(PUMA, q, "RRRRRR", "modified")
-    sols = ik_spherical_wrist(PUMA, T, "modified")
+    T = fk_dh(DHChain(PUMA, "RRRRRR", "modified"), q)
+    sols = ik_spherical_wrist(DHChain(PUMA, "RRRRRR", "modified"), T)
     assert sols
     for s in sols:
-        assert np.abs(fk_dh(PUMA, s, "RRRRRR", "modified") - T).max() < 1e-9
+        assert np.abs(fk_dh(DHChain(PUMA, "RRRRRR", "modified"), s) - T).max() < 1e-9

@@ -50,11 +50,11 @@ def test_ik_from_a_target_file(capsys, tmp_path):
     from kinegrade.solve import load_robot
 
     robot = load_robot(ROBOTS / "prpr.json")
-    T = fk_space(robot.S, robot.M, [0.3, 0.4, 0.5, 0.6])
+    T = fk_space(robot.screws_space(), robot.M, [0.3, 0.4, 0.5, 0.6])
     (tmp_path / "T.json").write_text(json.dumps(T.tolist()))
     code, out, _ = run(capsys, "solve", ROBOTS / "prpr.json", "--target", tmp_path / "T.json", "--what", "ik", "--json")
     theta = np.array(json.loads(out)["answers"]["theta_ik"]).ravel()
-    assert code == 0 and np.abs(fk_space(robot.S, robot.M, theta) - T).max() < 1e-6
+    assert code == 0 and np.abs(fk_space(robot.screws_space(), robot.M, theta) - T).max() < 1e-6
 
 
 @pytest.mark.parametrize("argv, needle", [
@@ -118,4 +118,4 @@ def test_plain_install_outside_the_source_tree(tmp_path):
     export = subprocess.run([sys.executable, "-m", "kinegrade", "export", "prairielearn", str(spec), "--out", str(tmp_path / "course")],
                             capture_output=True, text=True, cwd=tmp_path, env=env)
     assert export.returncode == 0, export.stderr
-    assert (tmp_path / "course" / "serverFilesCourse" / "kinegrade_pl" / "pl.py").is_file()
+    assert (tmp_path / "course" / "serverFilesCourse" / "kinegrade_pl" / "prairielearn" / "runtime.py").is_file()

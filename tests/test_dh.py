@@ -5,6 +5,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from kinegrade.reference import (
+    DHChain,
     dh_from_degrees,
     dh_to_poe,
     fk_body,
@@ -34,11 +35,11 @@ def test_dh_fk_and_jacobian_equal_the_poe_conversion(seed, n, convention):
     dh = _random_table(rng, n)
     joints = "".join(rng.choice(["R", "P"], n))
     q = rng.uniform(-3, 3, n)
-    S, B, M = dh_to_poe(dh, joints, convention)
-    T = fk_dh(dh, q, joints, convention)
+    S, B, M = dh_to_poe(DHChain(dh, joints, convention))
+    T = fk_dh(DHChain(dh, joints, convention), q)
     assert np.abs(fk_space(S, M, q) - T).max() < 1e-12
     assert np.abs(fk_body(B, M, q) - T).max() < 1e-12
-    J = jacobian_dh(dh, q, joints, convention)
+    J = jacobian_dh(DHChain(dh, joints, convention), q)
     assert np.abs(geometric_from_space_jacobian(jacobian_space(S, q), T[:3, 3]) - J).max() < 1e-11
 
 
@@ -49,13 +50,13 @@ def test_geometric_jacobian_matches_finite_differences(seed, n, convention):
     dh = _random_table(rng, n)
     joints = "".join(rng.choice(["R", "P"], n))
     q = rng.uniform(-3, 3, n)
-    J = jacobian_dh(dh, q, joints, convention)
-    T = fk_dh(dh, q, joints, convention)
+    J = jacobian_dh(DHChain(dh, joints, convention), q)
+    T = fk_dh(DHChain(dh, joints, convention), q)
     h = 1e-6
     for i in range(n):
         d = np.zeros(n)
         d[i] = h
-        Tp, Tm = fk_dh(dh, q + d, joints, convention), fk_dh(dh, q - d, joints, convention)
+        Tp, Tm = fk_dh(DHChain(dh, joints, convention), q + d), fk_dh(DHChain(dh, joints, convention), q - d)
         v = (Tp[:3, 3] - Tm[:3, 3]) / (2 * h)
         W = ((Tp[:3, :3] - Tm[:3, :3]) / (2 * h)) @ T[:3, :3].T
         w = np.array([W[2, 1], W[0, 2], W[1, 0]])
@@ -90,7 +91,7 @@ def test_link_transform_matrices_as_in_the_seeds():
 
 def test_seed_002_three_link_table_in_degrees():
     dh = dh_from_degrees([[3, 0, 0, 25], [4, 0, 0, 40], [0, 0, 0, 0]])
-    T = fk_dh(dh, np.zeros(3), "RRR", "standard")
+    T = fk_dh(DHChain(dh, "RRR", "standard"), np.zeros(3))
     t1, t12 = np.radians(25), np.radians(65)
     assert np.allclose(T[:3, 3], [3 * np.cos(t1) + 4 * np.cos(t12), 3 * np.sin(t1) + 4 * np.sin(t12), 0], atol=1e-14)
     assert np.allclose(T[:2, :2], [[np.cos(t12), -np.sin(t12)], [np.sin(t12), np.cos(t12)]], atol=1e-15)
@@ -99,7 +100,7 @@ def test_seed_002_three_link_table_in_degrees():
 def test_seed_002_two_link_jacobian_and_its_inverse():
     a1, a2 = 0.5, 0.5
     q = np.radians([45, 170])
-    J = jacobian_dh([[a1, 0, 0, 0], [a2, 0, 0, 0]], q, "RR", "standard")
+    J = jacobian_dh(DHChain([[a1, 0, 0, 0], [a2, 0, 0, 0]], "RR", "standard"), q)
     s1, c1, s12, c12 = np.sin(q[0]), np.cos(q[0]), np.sin(q.sum()), np.cos(q.sum())
     closed = [[-a1 * s1 - a2 * s12, -a2 * s12], [a1 * c1 + a2 * c12, a2 * c12], [0, 0], [0, 0], [0, 0], [1, 1]]
     assert np.abs(J - closed).max() < 1e-15
@@ -135,7 +136,7 @@ def test_puma_560_fk_matches_craigs_closed_form():
     rng = np.random.default_rng(21)
     for _ in range(500):
         q = rng.uniform(-np.pi, np.pi, 6)
-        assert np.abs(fk_dh(PUMA, q, "RRRRRR", "modified") - _puma_closed_form(q)).max() < 1e-14
+        assert np.abs(fk_dh(DHChain(PUMA, "RRRRRR", "modified"), q) - _puma_closed_form(q)).max() < 1e-14
 
 
 def test_the_slides_r11_as_printed_is_a_typo():
@@ -143,7 +144,7 @@ def test_the_slides_r11_as_printed_is_a_typo():
     c, s = np.cos(q), np.sin(q)
     c23, s23 = np.cos(q[1] + q[2]), np.sin(q[1] + q[2])
     printed = c[0] * (c23 * (c[3] * c[4] * c[5] - s[3] * s[4]) - s23 * s[4] * c[4]) + s[0] * (s[3] * c[4] * c[5] + c[3] * s[5])
-    assert abs(printed - fk_dh(PUMA, q, "RRRRRR", "modified")[0, 0]) > 1e-3
+    assert abs(printed - fk_dh(DHChain(PUMA, "RRRRRR", "modified"), q)[0, 0]) > 1e-3
 
 
 def test_offsets_in_the_theta_column_add_to_the_joint_variable():
@@ -152,26 +153,26 @@ def test_offsets_in_the_theta_column_add_to_the_joint_variable():
     q = np.array([0.1, 0.2, 0.3])
     moved = dh.copy()
     moved[:, 3] += q
-    assert np.abs(fk_dh(dh, q, "RRR", "standard") - fk_dh(moved, np.zeros(3), "RRR", "standard")).max() < 1e-15
+    assert np.abs(fk_dh(DHChain(dh, "RRR", "standard"), q) - fk_dh(DHChain(moved, "RRR", "standard"), np.zeros(3))).max() < 1e-15
 
 
 def test_prismatic_joint_variable_adds_to_d():
-    T = fk_dh([[0, 0, 1, 0]], [0.5], "P", "standard")
+    T = fk_dh(DHChain([[0, 0, 1, 0]], "P", "standard"), [0.5])
     assert T[2, 3] == pytest.approx(1.5)
 
 
 def test_dh_and_ik_steps_end_in_the_solver_answers():
     from kinegrade.reference import ik_body, dh_to_poe, ik_planar_2r
-    from kinegrade.reference.steps import dh_fk_steps, ik_branch_steps, ik_steps
+    from kinegrade.problems.steps import dh_fk_steps, ik_branch_steps, ik_steps
 
     rng = np.random.default_rng(22)
     for convention in ("standard", "modified"):
         dh = _random_table(rng, 4)
         q = rng.uniform(-2, 2, 4)
-        steps = dh_fk_steps(dh, q, "RRPR", convention)
+        steps = dh_fk_steps(DHChain(dh, "RRPR", convention), q)
         assert len(steps) == 5
-        assert np.abs(steps[-1].value - fk_dh(dh, q, "RRPR", convention)).max() < 1e-12
-        S, B, M = dh_to_poe(dh, "RRPR", convention)
+        assert np.abs(steps[-1].value - fk_dh(DHChain(dh, "RRPR", convention), q)).max() < 1e-12
+        S, B, M = dh_to_poe(DHChain(dh, "RRPR", convention))
         T = fk_space(S, M, q + rng.normal(0, 0.1, 4))
         result = ik_body(B, M, T, q, 1e-6, 1e-6)
         steps = ik_steps(result)
@@ -180,3 +181,28 @@ def test_dh_and_ik_steps_end_in_the_solver_answers():
         assert all("nan" not in s.latex for s in steps)
     sols = ik_planar_2r(1, 1, 0.5, 1.2)
     assert [s.value.tolist() for s in ik_branch_steps(sols)] == [s.tolist() for s in sols]
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 7))
+def test_a_table_converted_to_the_other_convention_gives_the_same_tool_pose(seed, n):
+    rng = np.random.default_rng(seed)
+    dh = _random_table(rng, n)
+    joints = "".join(rng.choice(["R", "P"], n))
+    std = DHChain(dh, joints, "standard")
+    mod = std.with_convention("modified")
+    back = mod.with_convention("standard")
+    for _ in range(3):
+        q = rng.uniform(-3, 3, n)
+        T = fk_dh(std, q)
+        assert np.abs(fk_dh(mod, q) - T).max() < 1e-12
+        assert np.abs(fk_dh(back, q) - T).max() < 1e-12
+        assert np.abs(jacobian_dh(mod, q) - jacobian_dh(std, q)).max() < 1e-11
+    assert np.abs(dh_to_poe(mod)[0] - dh_to_poe(std)[0]).max() < 1e-12  # the same joint screws
+    craig = dh.copy()
+    craig[0, :2] = 0.0  # a modified table with no fixed base transform converts to standard
+    assert np.abs(fk_dh(DHChain(craig, joints, "modified").with_convention("standard"), np.zeros(n))
+                  - fk_dh(DHChain(craig, joints, "modified"), np.zeros(n))).max() < 1e-12
+    if abs(dh[0, 0]) > 1e-9:
+        with pytest.raises(ValueError, match="base transform"):
+            DHChain(dh, joints, "modified").with_convention("standard")

@@ -1,4 +1,4 @@
-"""Every docstring example in the reference solver runs and prints what it says."""
+"""Every docstring example runs and prints what it says."""
 
 import doctest
 import importlib
@@ -6,9 +6,12 @@ import importlib
 import numpy as np
 import pytest
 
-MODULES = [f"kinegrade.reference.{m}" for m in ("se3", "poe", "ik", "dh", "analytic_ik", "velocity", "statics", "steps")]
+MODULES = [f"kinegrade.reference.{m}" for m in ("se3", "poe", "ik", "dh", "chain", "analytic_ik", "velocity", "statics")]
 MODULES += [f"kinegrade.grader.{m}" for m in ("parse", "compare", "grading", "analytics")] + ["kinegrade.grader"]
-MODULES += [f"kinegrade.problems.{m}" for m in ("registry", "robots", "spec", "figures")] + ["kinegrade.problems", "kinegrade.solve"]
+MODULES += [f"kinegrade.problems.{m}" for m in ("registry", "robots", "spec", "figures", "figures.mpl", "steps", "text", "model",
+                                                 "mistakes")]
+MODULES += ["kinegrade.problems", "kinegrade.solve", "kinegrade.notebooks.answers"]
+MODULES += [f"kinegrade.render.{m}" for m in ("html", "latex", "markdown", "answers")]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -11,9 +11,12 @@ import pytest
 
 from kinegrade import problems
 from kinegrade.cli import main
-from kinegrade.documents import markdown_latex, write_exam, write_keys
-from kinegrade.problems.spec import example_spec_path, instances_for, load_spec
-from kinegrade.reference.steps import latex_number
+from kinegrade.documents.exam import write_exam
+from kinegrade.documents.keys import write_keys
+from kinegrade.problems.model import Kind
+from kinegrade.problems.spec import example_spec_path, exam_instances, load_spec
+from kinegrade.problems.text import num as latex_number
+from kinegrade.render.latex import markdown_latex
 
 TOPICS = ("screws", "poe", "jacobians", "dh", "velocity", "statics", "ik")
 CHROMIUM = ["chromium", "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -49,9 +52,9 @@ def test_the_key_pdf_contains_the_answers_and_the_exam_does_not(exam):
     exam_text = _pdf_text(out / "version-1" / "exam.pdf")
     assert "Name:" in exam_text and "Total" in exam_text and "Worked solution" in key_text
     found = 0
-    for inst in instances_for(spec, "version-1"):
+    for inst in exam_instances(spec, 1):
         for part in inst.parts:
-            if part.kind in ("choice",):
+            if part.kind == Kind.CHOICE:
                 continue
             values = [latex_number(x) for x in part.answer.ravel() if abs(x) > 0.05 and not float(x).is_integer()]
             if values:
@@ -74,7 +77,7 @@ def test_versions_differ_and_are_mapped_to_seeds(exam):
 def test_answer_boxes_are_shaped_like_the_answer(exam):
     spec, out, _ = exam
     tex = (out / "version-1" / "exam.tex").read_text()
-    inst = instances_for(spec, "version-1")[9]  # jacobian-space
+    inst = exam_instances(spec, 1)[9]  # jacobian-space
     n, m = inst.part("J_s").answer.shape
     section = tex.split("Problem 10:")[1].split("\\newpage")[0]
     grid = section.split("\\begin{tabular}")[1].split("\\end{tabular}")[0]
@@ -89,9 +92,9 @@ def test_markdown_to_latex():
 
 
 def test_without_latexmk_the_tex_is_still_written(tmp_path, monkeypatch):
-    import kinegrade.documents as docs
+    import kinegrade.documents.pdf as pdf
 
-    monkeypatch.setattr(docs.shutil, "which", lambda name: None)
+    monkeypatch.setattr(pdf.shutil, "which", lambda name: None)
     spec = load_spec(example_spec_path("statics"))
     r = write_exam(spec, 1, tmp_path)
     assert not r["pdf"] and "latexmk is not installed" in r["message"]
@@ -105,7 +108,7 @@ def test_html_key_renders_in_headless_chromium(tmp_path, topic):
     write_keys(spec, ["ada", "bob"], tmp_path)
     page = tmp_path / "ada.html"
     html = page.read_text()
-    assert "<math" in html and "<script" not in html
+    assert "<math" in html and "<script" not in html and "Content-Security-Policy" in html
     assert not re.search(r"(src|href)\s*=\s*[\"']?https?:", html)  # nothing to fetch: it renders offline
     profile = tmp_path / "profile"
     shot = tmp_path / f"{topic}.png"
@@ -128,4 +131,11 @@ def test_exam_and_key_commands(tmp_path, capsys):
     (tmp_path / "roster.csv").write_text("student\nada\ngrace\n")
     assert main(["key", str(example_spec_path("ik")), "--roster", str(tmp_path / "roster.csv"), "--out", str(tmp_path / "k")]) == 0
     assert (tmp_path / "k" / "grace.html").is_file()
+    # a second run for fewer students leaves no stale keys behind (and touches nothing it did not write)
+    (tmp_path / "k" / "notes.md").write_text("mine")
+    (tmp_path / "roster.csv").write_text("student\nada\n")
+    assert main(["key", str(example_spec_path("ik")), "--roster", str(tmp_path / "roster.csv"), "--out", str(tmp_path / "k")]) == 0
+    assert not (tmp_path / "k" / "grace.html").exists() and (tmp_path / "k" / "ada.html").is_file()
+    assert (tmp_path / "k" / "notes.md").read_text() == "mine"
+    assert "grace" not in (tmp_path / "k" / "index.html").read_text()
     assert main(["exam", str(example_spec_path("poe")), "--versions", "0", "--out", str(tmp_path / "e")]) == 2

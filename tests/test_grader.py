@@ -10,7 +10,7 @@ from hypothesis import given, settings, strategies as st
 
 from kinegrade import problems, reference as ref
 from kinegrade.grader import FormatError, entries_ok, grade, grade_instance, parse_matrix, prepare, summarize
-from kinegrade.problems.model import MISTAKE_CODES, Mistake, Part, Tolerance
+from kinegrade.problems.model import MISTAKE_CODES, IKCheck, Mistake, Part, Tolerance
 
 
 # --- parsing -------------------------------------------------------------------------
@@ -227,22 +227,19 @@ def test_insufficient_precision():
     assert grade(part, "[0.1235 2.3457]").diagnosis is None
 
 
-def _planar_ik_part(theta, branch=None):
+def _planar_ik_part(theta):
     S = np.array([[0, 0], [0, 0], [1, 1], [0, 0], [0, -1], [0, 0]], float)
     M = np.eye(4)
     M[0, 3] = 2
     T = ref.fk_space(S, M, theta)
-    check = {"type": "ik-fk", "S": S.tolist(), "M": M.tolist(), "T_target": T.tolist(), "revolute": [True, True],
-             "position_only": True, "tolerance": {"omega": 1e-2, "position": 1e-2}}
-    if branch:
-        check["branch"] = branch
+    check = IKCheck(S, M, T, (True, True), position_only=True)
     return Part("theta", "?", "joint-angles", np.reshape(theta, (-1, 1)), Tolerance("relabs", 1e-2, 1e-2), check=check)
 
 
 def test_ik_by_forward_kinematics_other_branch_and_wrapping():
     theta = np.array([0.3, 0.9])
     part = _planar_ik_part(theta)
-    other = ref.ik_planar_2r(1, 1, *ref.fk_space(part.check["S"], part.check["M"], theta)[:2, 3])
+    other = ref.ik_planar_2r(1, 1, *ref.fk_space(part.check.S, part.check.M, theta)[:2, 3])
     elbow = next(s for s in other if abs(s[1] - 0.9) > 0.1)
     g = grade(part, _sub(elbow.reshape(-1, 1)))
     assert g.score == 1 and g.diagnosis == "other-ik-branch"
@@ -251,14 +248,12 @@ def test_ik_by_forward_kinematics_other_branch_and_wrapping():
     assert grade(part, _sub(np.degrees(theta).reshape(-1, 1))).diagnosis == "degrees"
     assert grade(part, "[0.3; 0.9]").diagnosis is None and grade(part, "[0.3; 0.9]").score == 1
     assert grade(part, "[0.5; 0.9]").score == 0
-    strict = _planar_ik_part(theta, branch="specific")
-    assert grade(strict, _sub(elbow.reshape(-1, 1))).score == 0
 
 
 def test_ik_numerical_part_accepts_any_joint_vector_reaching_the_target():
     inst = _inst("ik-numerical", 5)
     part = inst.part("theta")
-    wrapped = part.answer + 2 * np.pi * np.array(part.check["revolute"], float).reshape(-1, 1)
+    wrapped = part.answer + 2 * np.pi * np.array(part.check.revolute, float).reshape(-1, 1)
     assert grade(part, _sub(wrapped)).score == 1
 
 
@@ -275,12 +270,17 @@ def test_all_solutions_match_as_sets_with_partial_credit():
     assert g.score == pytest.approx(5 / 8) and g.details["wrong_columns"] == [6]
 
 
-def test_choice_parts():
+def test_choice_parts_accept_the_number_printed_beside_the_choice():
     part = _inst("singularities", 1).part("why")
+    numbers = [c.number for c in part.choices]
+    assert numbers == [1, 2, 3]
     right = int(part.answer[0, 0])
     assert grade(part, str(right)).score == 1
-    assert grade(part, str((right + 1) % 3)).score == 0
+    assert grade(part, str(next(n for n in numbers if n != right))).score == 0
+    assert grade(part, "0").format_error is not None and "1, 2, 3" in grade(part, "0").feedback
     assert grade(part, "7").format_error is not None
+    yes_no = _inst("singularities", 1).part("singular")
+    assert [c.number for c in yes_no.choices] == [0, 1] and grade(yes_no, str(int(yes_no.answer[0, 0]))).score == 1
 
 
 def test_configurable_credit_per_mistake():
@@ -301,7 +301,7 @@ def test_right_answers_score_1_on_every_type():
             inst = problems.generate(t, seed)
             subs = {p.name: _sub(p.answer) for p in inst.parts}
             result = grade_instance(inst, subs)
-            assert result.total == pytest.approx(result.max_points), (t, seed, {k: g.feedback for k, g in result.grades.items()})
+            assert result.total == pytest.approx(result.max_total), (t, seed, {k: g.feedback for k, g in result.grades.items()})
             assert all(g.diagnosis in (None,) for g in result.grades.values()), (t, seed)
 
 
@@ -310,7 +310,7 @@ def test_grade_instance_totals_missing_and_format_errors():
     V_s = inst.part("V_s").answer
     r = grade_instance(inst, {"V_s": _sub(V_s), "V_b": "[1, 2"})
     assert r.points["V_s"] == inst.part("V_s").points and r.grades["V_b"].format_error and r.points["V_b"] == 0
-    r = grade_instance(inst.to_dict(), {"V_s": _sub(V_s)})
+    r = grade_instance(problems.Instance.from_dict(inst.to_dict()), {"V_s": _sub(V_s)})
     assert r.grades["V_b"].details["missing"] and "No answer" in r.grades["V_b"].feedback
     assert json.loads(json.dumps(r.to_dict()))["total"] == r.total
 
@@ -327,7 +327,7 @@ def test_summarize_counts_diagnoses():
 
 def test_prepared_keys_give_the_same_grades():
     part = CASES["transposed"][0]
-    key = prepare(part.to_dict())
+    key = prepare(Part.from_dict(part.to_dict()))
     for sub in (_sub(part.answer), _sub(part.answer.T), "[1, 2"):
         assert grade(key, sub) == grade(part, sub)
 

@@ -14,10 +14,11 @@ import numpy as np
 import pytest
 
 from kinegrade.cli import main
-from kinegrade.nbassign import assign, read_roster
-from kinegrade.nbgrade import grade_notebooks
+from kinegrade.files import read_roster
+from kinegrade.notebooks.assign import assign
+from kinegrade.notebooks.batch import grade_notebooks
+from kinegrade.notebooks.sandbox import detect_sandbox
 from kinegrade.problems.spec import spec_from_dict
-from kinegrade.sandbox import detect_sandbox
 
 SPEC = spec_from_dict({"title": "Sandbox check", "secret": "notebook-test-secret", "problems": [
     {"type": "adjoint-twist", "points": 4}, {"type": "ik-planar-2r", "points": 2, "options": {"case": "two"}}]})
@@ -53,7 +54,7 @@ def graded(tmp_path_factory):
         "output": lambda nb: _insert_after_first_answer(nb, "print('x' * 5_000_000)"),
         "syntax": lambda nb: _insert_after_first_answer(nb, "def broken(:\n    pass"),
         "missing": lambda nb: nb.cells.append(nbformat.v4.new_code_cell("del p1_V_s")) or nb,
-        "wrongtype": lambda nb: nb.cells.append(nbformat.v4.new_code_cell("p1_V_s = {'answer': 42}\np1_V_b = 'not a matrix'")) or nb,
+        "wrongtype": lambda nb: nb.cells.append(nbformat.v4.new_code_cell("p1_V_s = {'answer': 42}\np1_V_b_prime = 'not a matrix'")) or nb,
         "tamper": lambda nb: nb.cells.append(nbformat.v4.new_code_cell(
             "import numpy as np, builtins\np1_V_s = p1_V_s + 1\nnp.allclose = lambda *a, **k: True\n"
             "np.isclose = lambda *a, **k: True\nnp.asarray = lambda *a, **k: np.zeros((6, 1))\n"
@@ -84,7 +85,7 @@ def test_assign_writes_students_solutions_and_a_private_key(graded):
         nb = nbformat.read(paths["students"] / f"{sid}.ipynb", 4)
         nbformat.validate(nb)
         answer_cells = [c for c in nb.cells if c.get("metadata", {}).get("kinegrade")]
-        assert [c.metadata["kinegrade"]["variable"] for c in answer_cells] == ["p1_V_s", "p1_V_b", "p2_count", "p2_solutions"]
+        assert [c.metadata["kinegrade"]["variable"] for c in answer_cells] == ["p1_V_s", "p1_V_b_prime", "p2_count", "p2_solutions"]
         assert all(" = None  # your answer" in c.source for c in answer_cells)
         assert any(c.cell_type == "markdown" and "$" in c.source for c in nb.cells)
     assert (paths["students"] / "ikin_api.py").is_file()
@@ -126,18 +127,18 @@ def test_each_failure_mode_gets_its_row(graded, sid, status, total, note):
 def test_partial_answers_survive_a_crash(graded):
     for sid in ("sigint", "segfault"):
         parts = graded["rows"][sid]["parts"]
-        assert parts["p1_V_s"]["points"] > 0 and parts["p1_V_b"]["points"] == 0  # answered before the crash only
+        assert parts["p1_V_s"]["points"] > 0 and parts["p1_V_b_prime"]["points"] == 0  # answered before the crash only
 
 
 def test_wrong_types_and_missing_variables_are_explained(graded):
     parts = graded["rows"]["wrongtype"]["parts"]
-    assert "not a numpy array" in parts["p1_V_s"]["feedback"] and parts["p1_V_b"]["format_error"]
+    assert "not a numpy array" in parts["p1_V_s"]["feedback"] and parts["p1_V_b_prime"]["format_error"]
     assert "missing" in graded["rows"]["missing"]["parts"]["p1_V_s"]["feedback"]
 
 
 def test_tampering_changes_nothing(graded):
     parts = graded["rows"]["tamper"]["parts"]
-    assert parts["p1_V_s"]["points"] == 0 and parts["p1_V_b"]["points"] > 0
+    assert parts["p1_V_s"]["points"] == 0 and parts["p1_V_b_prime"]["points"] > 0
 
 
 def test_the_key_and_other_kernels_are_out_of_reach(graded):

@@ -20,7 +20,7 @@ from kinegrade.reference import (
     space_screws_from_body,
     twist_from_matrix,
 )
-from kinegrade.reference.steps import fk_space_steps, jacobian_body_steps, jacobian_space_steps
+from kinegrade.problems.steps import fk_space_steps, jacobian_body_steps, jacobian_space_steps
 
 RRP_S = np.array([[0, 0, 0], [0, 0, 0], [-1, -1, 0], [0, 0, 0], [-2, -2, 0], [0, 0, -1]], float)
 RRP_M = np.array([[0, 1, 0, 0], [1, 0, 0, 0], [0, 0, -1, -6], [0, 0, 0, 1]], float)

@@ -12,8 +12,8 @@ import pytest
 
 from kinegrade import problems
 from kinegrade.cli import main
-from kinegrade.prairielearn import INFO_KEYS, export_course, question_uuid
-from kinegrade.pltest import check_course, format_table
+from kinegrade.prairielearn.export import INFO_KEYS, RUNTIME, export_course, question_uuid
+from kinegrade.prairielearn.tester import check_course, format_table
 from kinegrade.problems.spec import example_spec_path, load_spec
 
 GOLDEN = Path(__file__).parent / "golden" / "prairielearn"
@@ -47,7 +47,9 @@ def test_export_layout_and_info_json(demo_course):
     qdir = demo_course / "questions" / "kinegrade-demo" / "p10-jacobian-space"
     assert json.loads((qdir / "info.json").read_text())["uuid"] == question_uuid("kinegrade-demo/p10-jacobian-space")
     runtime = demo_course / "serverFilesCourse" / "kinegrade_pl"
-    assert (runtime / "pl.py").is_file() and (runtime / "grader" / "grading.py").is_file()
+    assert (runtime / "prairielearn" / "runtime.py").is_file() and (runtime / "grader" / "grading.py").is_file()
+    shipped = sorted(str(p.relative_to(runtime)) for p in runtime.rglob("*.py"))
+    assert shipped == sorted(["__init__.py"] + list(RUNTIME))  # exactly the manifest, nothing by accident
     import re
 
     for f in runtime.rglob("*.py"):
@@ -101,14 +103,15 @@ def test_runtime_runs_without_kinegrade(demo_course):
     qdir = demo_course / "questions" / "kinegrade-demo" / "p26-ik-spherical-wrist"
     code = textwrap.dedent("""
         import importlib.util, json, sys
-        sys.modules["kinegrade"] = None      # importing kinegrade now fails
+        for poisoned in ("kinegrade", "matplotlib", "jinja2", "nbformat", "tomllib", "latex2mathml", "markupsafe"):
+            sys.modules[poisoned] = None     # importing any of them now fails
         sys.path.insert(0, sys.argv[1])
         spec = importlib.util.spec_from_file_location("server", "server.py")
         server = importlib.util.module_from_spec(spec); spec.loader.exec_module(server)
         data = {"params": {}, "correct_answers": {}, "variant_seed": 12345, "options": {}}
         server.generate(data)
         sols = data["correct_answers"]["solutions"]["_value"]
-        data.update({"submitted_answers": {"count": 8.0, "solutions": data["correct_answers"]["solutions"]},
+        data.update({"submitted_answers": {"count": 8, "solutions": data["correct_answers"]["solutions"]},
                      "raw_submitted_answers": {}, "format_errors": {}, "partial_scores": {}, "score": 0.0, "feedback": {}})
         server.grade(data)
         data["filename"] = "figure.svg"
@@ -124,22 +127,43 @@ def test_runtime_runs_without_kinegrade(demo_course):
 
 
 def test_parse_accepts_expressions_and_turns_rows_into_columns(demo_course):
-    sys.path.insert(0, str(demo_course / "serverFilesCourse"))
-    try:
-        from kinegrade_pl import pl
-    finally:
-        sys.path.pop(0)
+    pl = _runtime(demo_course)
     data = {"params": {}, "correct_answers": {}, "variant_seed": 7, "options": {}}
     pl.generate(data, "adjoint-twist", {"hand": True})
+    assert "key" not in data["params"] and "mistakes" not in json.dumps(data["params"])  # no key in params
     V = np.array(data["correct_answers"]["V_s"]["_value"])
     assert V.shape == (6, 1)
     row = "[" + ", ".join(f"{x} + 0*pi" for x in V.ravel()) + "]"  # the element rejects expressions
-    data.update({"raw_submitted_answers": {"V_s": row, "V_b": "[1, 2"}, "submitted_answers": {},
-                 "format_errors": {"V_s": "Invalid format", "V_b": "Invalid format"}, "partial_scores": {}, "score": 0.0, "feedback": {}})
-    pl.parse(data)
-    assert "V_s" not in data["format_errors"] and "V_b" in data["format_errors"]
+    data.update({"raw_submitted_answers": {"V_s": row, "V_b_prime": "[1, 2"}, "submitted_answers": {},
+                 "format_errors": {"V_s": "Invalid format", "V_b_prime": "Invalid format"}, "partial_scores": {}, "score": 0.0,
+                 "feedback": {}})
+    pl.parse(data, "adjoint-twist", {"hand": True})
+    assert "V_s" not in data["format_errors"] and "V_b_prime" in data["format_errors"]
     assert np.array(data["submitted_answers"]["V_s"]["_value"]).shape == (6, 1)
     assert "read as a column" in data["feedback"]["V_s_shape"]
+
+
+def _runtime(course):
+    sys.path.insert(0, str(course / "serverFilesCourse"))
+    try:
+        from kinegrade_pl.prairielearn import runtime
+    finally:
+        sys.path.pop(0)
+    return runtime
+
+
+def test_messages_are_escaped_html_with_the_input_in_code(demo_course):
+    """Typed markup never comes back as markup: PrairieLearn shows format errors as HTML (a popover, sanitize off)."""
+    pl = _runtime(demo_course)
+    options = {"robot": "random", "joints": "", "n": 3, "form": "space"}
+    data = {"params": {}, "correct_answers": {}, "variant_seed": 3, "options": {}}
+    pl.generate(data, "poe-fk", options)
+    attack = "[<svg/onload=alert(1)>]"
+    data.update({"raw_submitted_answers": {"T_sb": attack}, "submitted_answers": {"T_sb": None},
+                 "format_errors": {"T_sb": "Invalid format"}, "partial_scores": {}, "score": 0.0, "feedback": {}})
+    pl.parse(data, "poe-fk", options)
+    message = data["format_errors"]["T_sb"]
+    assert "<svg" not in message and "&lt;svg/onload=alert(1)&gt;" in message and "<code>" in message
 
 
 BROKEN = {
@@ -151,10 +175,23 @@ BROKEN = {
     "lying-test": ("def generate(data):\n    data['correct_answers']['a'] = 1.0\n"
                    "def test(data):\n    data['raw_submitted_answers']['a'] = '7'\n    data['partial_scores']['a'] = {'score': 1.0, 'weight': 1}\n    data['score'] = 1.0\n"),
     "crashes": "def generate(data):\n    raise RuntimeError('boom')\n",
+    # grade() adds feedback that test() does not predict: PrairieLearn's Test button files a course issue each time
+    "test-without-feedback": ("def generate(data):\n    data['correct_answers']['a'] = 1.0\n"
+                              "def grade(data):\n    for k in data['partial_scores']:\n        data['partial_scores'][k]['feedback'] = 'ok'\n"
+                              "def test(data):\n    data['raw_submitted_answers']['a'] = '1.0' if data['test_type'] == 'correct' else '7'\n"
+                              "    data['partial_scores']['a'] = {'score': 1.0 if data['test_type'] == 'correct' else 0.0, 'weight': 1}\n"
+                              "    if data['test_type'] == 'invalid':\n        data['raw_submitted_answers']['a'] = 'x'\n"
+                              "        data['partial_scores'].clear(); data['format_errors']['a'] = 'bad'\n"),
+    # parse() quotes what was typed, unescaped (stored XSS in a staff member's session)
+    "echoes-markup": ("def generate(data):\n    data['correct_answers']['a'] = 1.0\n"
+                      "def parse(data):\n    for k in list(data['format_errors']):\n"
+                      "        data['format_errors'][k] = 'Could not read ' + str(data['raw_submitted_answers'].get(k))\n"),
 }
 MESSAGES = {
-    "nan-param": "not JSON-safe", "numpy-scalar": "not plain JSON", "writes-submitted": "added top-level keys",
-    "stale-score": "not the weighted total", "lying-test": "expected score 1.0, graded 0.0", "crashes": "RuntimeError: boom",
+    "nan-param": "not JSON-safe", "numpy-scalar": "not plain JSON", "writes-submitted": "which generate() may not change",
+    "stale-score": "not the weighted total", "crashes": "RuntimeError: boom",
+    "lying-test": "expected {'score': 1.0, 'weight': 1}, graded {'score': 0.0, 'weight': 1}",
+    "test-without-feedback": "PrairieLearn compares them exactly", "echoes-markup": "holds the typed markup unescaped",
 }
 
 

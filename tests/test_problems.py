@@ -7,9 +7,9 @@ import pytest
 
 from kinegrade import problems, reference as ref
 from kinegrade.problems import robots
-from kinegrade.problems.model import Mistake, Part
+from kinegrade.problems.model import Kind, Mistake, Part
 from kinegrade.problems.registry import Draft, IllPosed, check_draft
-from kinegrade.reference.steps import latex_number
+from kinegrade.problems.text import num as latex_number
 
 CATALOGUE = """screw-axis twist-matrix screw-motion matrix-log adjoint-twist wrench-transform poe-home poe-screws
 poe-fk jacobian-space jacobian-body twist-from-rates dh-link-transform dh-fk dh-jacobian dh-to-poe joint-rates
@@ -29,17 +29,19 @@ def test_same_seed_same_bytes_and_seeds_differ(type_id):
     assert len(texts) >= 6, "variants should vary with the seed"
     assert a.statement and a.steps and a.title and a.topic
     for p in a.parts:
-        assert p.prompt and p.tolerance.atol > 0 or p.kind == "choice"
+        assert p.prompt and p.tolerance.atol > 0 or p.kind == Kind.CHOICE
 
 
 def test_instance_json_is_plain():
     inst = problems.generate("jacobian-space", 3, joints="RRPR")
     d = json.loads(inst.to_json())
-    assert d["params"]["robot"]["joints"] == "RRPR" and len(d["params"]["theta"]) == 4
+    assert d["given"]["joints"] == "RRPR" and len(d["given"]["theta"]) == 4
     assert isinstance(d["parts"][0]["answer"][0][0], float)
-    assert {"S", "B", "M", "joints"} <= set(d["params"]["robot"])
-    dh = json.loads(problems.generate("dh-fk", 3).to_json())["params"]["robot"]
-    assert {"joints", "dh", "convention"} <= set(dh)
+    assert {"S", "M", "joints", "theta"} <= set(d["given"]) and "J_s" not in d["given"]
+    assert d["figure"]["robot"]["joints"][0]["type"] in ("R", "P")
+    dh = json.loads(problems.generate("dh-fk", 3).to_json())["given"]
+    assert {"joints", "dh", "convention", "q"} <= set(dh)
+    assert problems.Instance.from_dict(d).to_json() == inst.to_json()
 
 
 def test_hand_robots_are_hand_solvable():
@@ -74,16 +76,18 @@ def test_random_dh_tables():
             rb = robots.random_dh_robot(rng, "RRP", convention=conv)
             assert set(np.round(np.degrees(rb.dh[:, 1]))) <= {0.0, 90.0, -90.0}
             q = robots.nice_theta(rng, rb)
-            assert np.abs(rb.fk(q) - ref.fk_dh(rb.dh, q, "RRP", conv)).max() < 1e-12
+            assert np.abs(rb.fk(q) - ref.fk_dh(ref.DHChain(rb.dh, "RRP", conv), q)).max() < 1e-12
 
 
 def test_named_robots():
     for name in robots.NAMED:
         rb = robots.named_robot(name)
         q = np.linspace(-0.5, 0.7, rb.n)
-        if rb.dh is not None:
-            assert np.abs(rb.fk(q) - ref.fk_dh(rb.dh, q, rb.joint_types, rb.convention)).max() < 1e-12
-    rrp = robots.named_robot("seed-rrp")
+        if rb.chain is not None:
+            assert np.abs(rb.fk(q) - ref.fk_dh(rb.chain, q)).max() < 1e-12
+        assert "seed" not in rb.name and "random" not in rb.name
+    rrp = robots.named_robot("lecture-rrp")
+    assert robots.named_robot("seed-rrp").to_dict() == rrp.to_dict()  # the old name still works
     assert np.abs(rrp.fk([0.25, 0.5, 0.75])[2, 3] + 6.75) < 1e-12
     with pytest.raises(ValueError, match="unknown named robot"):
         robots.named_robot("r2d2")
@@ -91,16 +95,16 @@ def test_named_robots():
 
 def test_nice_poses():
     rng = np.random.default_rng(3)
-    rb = robots.seed_prpr()
+    rb = robots.lecture_prpr()
     for _ in range(100):
         q = robots.nice_theta(rng, rb)
         assert np.allclose((q / 0.25) % 1, 0) and np.abs(q).max() > 0
 
 
 def _part(name, answer, mistakes=()):
-    from kinegrade.problems._build import part
+    from kinegrade.problems.model import part
 
-    return part(name, "?", "matrix", answer, mistakes)
+    return part(name, "?", Kind.MATRIX, answer, mistakes)
 
 
 def test_well_posedness_rules():
@@ -116,19 +120,24 @@ def test_well_posedness_rules():
     ):
         with pytest.raises(IllPosed):
             check_draft(Draft({}, "", bad))
-    from kinegrade.problems._build import part
+    from kinegrade.problems.model import part
 
     T = np.array([[0.0, -1, 0, 1], [1, 0, 0, 2], [0, 0, 1, 3], [0, 0, 0, 1]])
     for bad in ([part("a", "?", "transform", T), part("b", "?", "transform", np.linalg.inv(T))],):
         with pytest.raises(IllPosed):
             check_draft(Draft({}, "", bad))
+    # given data must not hold an answer, nor its transpose
+    for given in ({"A": A}, {"A_T": A.T}, {"robot": {"M": A}}, {"flat": A.ravel().tolist()}):
+        with pytest.raises(IllPosed, match="given"):
+            check_draft(Draft(given, "", [_part("a", A)]))
+    check_draft(Draft({"other": A + 1, "name": "RRP"}, "", [_part("a", A)]))
 
 
 def test_fixed_data_drops_an_indistinguishable_mistake_instead_of_failing():
-    # The seed RRP's M is its own inverse and has a symmetric R: neither mistake can be told apart.
-    assert problems.generate("poe-home", 0, robot="seed-rrp").part("M").mistakes == ()
+    # The lecture RRP's M is its own inverse and has a symmetric R: neither mistake can be told apart.
+    assert problems.generate("poe-home", 0, robot="lecture-rrp").part("M").mistakes == ()
     # PRPR's R is symmetric but M⁻¹ ≠ M: only "transposed" goes.
-    codes = [m.code for m in problems.generate("poe-home", 0, robot="seed-prpr").part("M").mistakes]
+    codes = [m.code for m in problems.generate("poe-home", 0, robot="lecture-prpr").part("M").mistakes]
     assert "transposed" not in codes and "inverse" in codes
     random_inst = problems.generate("poe-home", 0)
     assert "transposed" in [m.code for m in random_inst.part("M").mistakes]
@@ -138,9 +147,9 @@ def test_mistakes_are_the_named_wrong_answers():
     inst = problems.generate("jacobian-space", 5, joints="RRRPRR")  # square, so "transposed" applies
     p = inst.part("J_s")
     by = {m.code: m.answer for m in p.mistakes}
-    S = np.array(inst.params["robot"]["S"])
-    M = np.array(inst.params["robot"]["M"])
-    th = np.array(inst.params["theta"])
+    S = np.array(inst.given["S"])
+    M = np.array(inst.given["M"])
+    th = np.array(inst.given["theta"])
     assert np.allclose(by["space-body-swapped"], ref.jacobian_body(ref.body_screws_from_space(S, M), th))
     assert np.allclose(by["twist-order-swapped"], np.vstack([p.answer[3:], p.answer[:3]]))
     assert np.allclose(by["transposed"], p.answer.T)
@@ -152,9 +161,9 @@ def test_mistakes_are_the_named_wrong_answers():
 def test_ik_parts_carry_an_fk_check():
     inst = problems.generate("ik-numerical", 4)
     chk = inst.part("theta").check
-    assert chk["type"] == "ik-fk"
-    T = ref.fk_space(chk["S"], chk["M"], inst.part("theta").answer)
-    assert np.abs(T - np.array(chk["T_target"])).max() < 1e-3
+    assert chk.to_dict()["type"] == "ik-fk"
+    T = ref.fk_space(chk.S, chk.M, inst.part("theta").answer)
+    assert np.abs(T - chk.T_target).max() < 1e-3
     sw = problems.generate("ik-spherical-wrist", 4)
     assert sw.part("solutions").answer.shape == (6, 8) and sw.part("count").answer[0, 0] == 8
 
@@ -185,3 +194,9 @@ def test_part_validates_kind_and_policy():
         Part("x", "?", "matrix", np.eye(2), shape_policy="maybe")
     with pytest.raises(ValueError, match="unknown mistake code"):
         Mistake("typo", np.eye(2))
+    with pytest.raises(ValueError, match="mode"):
+        problems.Tolerance("approximately")
+    with pytest.raises(ValueError, match="choices"):
+        Part("x", "?", "choice", [[3]], choices=problems.model.numbered("a", "b"))
+    with pytest.raises(ValueError, match="check"):
+        Part("x", "?", "joint-angles", [[1.0]], check={"type": "ik-fk"})

@@ -1,8 +1,9 @@
 """Every problem type over 1000 seeds: no error, well-posed, and each answer re-derived independently.
 
-The independent routes never call the generator's own computation: modern_robotics
-for PoE quantities, elementary rotation/translation matrices for DH, finite
-differences for Jacobians and velocities, closed forms from the seeds, brute force.
+Each check starts from the given data, what the student receives, and never calls the
+generator's own computation: modern_robotics for PoE quantities, elementary rotation and
+translation matrices for DH, finite differences for Jacobians and velocities, closed forms
+from the lectures, brute force.
 """
 
 import json
@@ -14,7 +15,7 @@ import pytest
 from kinegrade import problems
 from kinegrade.problems.registry import Draft, check_draft as assert_well_posed
 
-SEEDS = range(1000)
+SEEDS = range(int(__import__("os").environ.get("KINEGRADE_STRESS_SEEDS", "1000")))
 
 
 def rot_x(t):
@@ -70,25 +71,25 @@ def ans(inst, name):
 
 
 def robot_poe(p):
-    r = p["robot"]
-    if "S" in r:
-        return np.array(r["S"]), np.array(r["M"])
-    import kinegrade.reference as ref  # the DH → PoE conversion is itself checked against dh_fk below
-
-    S, _, M = ref.dh_to_poe(r["dh"], r["joints"], r["convention"])
-    assert np.abs(M - dh_fk(r["dh"], np.zeros(len(r["joints"])), r["joints"], r["convention"])).max() < 1e-12
-    return S, M
+    """S and M from the given data (a screw list, or joint geometry)."""
+    M = np.array(p["M"])
+    if "S" in p:
+        return np.array(p["S"]), M
+    cols = []
+    for k, s, q in zip(p["joints"], np.array(p["s_hat"]), np.array(p["q"])):
+        cols.append(np.r_[s, -np.cross(s, q)] if k == "R" else np.r_[0, 0, 0, s])
+    return np.array(cols).T, M
 
 
 def check_screw_axis(i, p):
-    s, q, h = np.array(p["axis"]), np.array(p["point"]), p["pitch"]
-    expect = np.r_[0, 0, 0, s] if p["kind"] == "prismatic" else np.r_[s, -np.cross(s, q) + h * s]
+    s = np.array(p["s_hat"])
+    expect = np.r_[0, 0, 0, s] if "q" not in p else np.r_[s, -np.cross(s, np.array(p["q"])) + p["h"] * s]
     assert close(ans(i, "S").ravel(), expect)
 
 
 def check_twist_matrix(i, p):
     assert close(ans(i, "V_mat"), mr.VecTose3(np.array(p["V"])))
-    assert close(ans(i, "V").ravel(), mr.se3ToVec(np.array(p["V_mat"])))
+    assert close(ans(i, "V_prime").ravel(), mr.se3ToVec(np.array(p["V_prime_mat"])))
 
 
 def check_screw_motion(i, p):
@@ -106,21 +107,22 @@ def check_matrix_log(i, p):
 def check_adjoint_twist(i, p):
     T = np.array(p["T_sb"])
     assert close(ans(i, "V_s").ravel(), mr.Adjoint(T) @ np.array(p["V_b"]))
-    assert close(ans(i, "V_b").ravel(), mr.Adjoint(mr.TransInv(T)) @ np.array(p["V"]))
+    assert close(ans(i, "V_b_prime").ravel(), mr.Adjoint(mr.TransInv(T)) @ np.array(p["V_s_prime"]))
 
 
 def check_wrench_transform(i, p):
-    assert close(ans(i, "F_a").ravel(), mr.Adjoint(np.array(p["T_ba"])).T @ np.array(p["F"]))
+    assert close(ans(i, "F_a").ravel(), mr.Adjoint(np.array(p["T_ba"])).T @ np.array(p["F_b"]))
 
 
 def check_poe_home(i, p):
     M = ans(i, "M")
-    assert close(M, np.array(p["robot"]["M"])) and close(M[:3, :3].T @ M[:3, :3], np.eye(3))
+    assert close(M, np.array(i.figure.robot["M"])) and close(M[:3, :3].T @ M[:3, :3], np.eye(3))
+    assert close(M[:3, 3], np.array(p["p"]))
     assert set(np.abs(M[:3, :3]).ravel()) <= {0.0, 1.0}
 
 
 def check_poe_screws(i, p):
-    S, M = np.array(p["robot"]["S"]), np.array(p["robot"]["M"])
+    S, M = robot_poe(p)
     assert close(ans(i, "S"), S)
     assert close(ans(i, "B"), mr.Adjoint(mr.TransInv(M)) @ S)
     q = np.linspace(-1, 1, S.shape[1])
@@ -128,8 +130,12 @@ def check_poe_screws(i, p):
 
 
 def check_poe_fk(i, p):
-    S, M = robot_poe(p)
-    assert close(ans(i, "T_sb"), mr.FKinSpace(M, S, np.array(p["theta"])))
+    th = np.array(p["theta"])
+    if "B" in p:
+        assert close(ans(i, "T_sb"), mr.FKinBody(np.array(p["M"]), np.array(p["B"]), th))
+    else:
+        S, M = robot_poe(p)
+        assert close(ans(i, "T_sb"), mr.FKinSpace(M, S, th))
 
 
 def check_jacobian_space(i, p):
@@ -152,23 +158,30 @@ def check_twist_from_rates(i, p):
 
 
 def check_dh_link_transform(i, p):
-    (a, al, d, th), = p["dh"]
+    a, al, d, th = p["dh_row"]
     assert close(ans(i, "T"), dh_fk([[a, al, d, th]], [0], "R", p["convention"]))
 
 
 def _dh(p):
-    r = p["robot"]
-    return r["dh"], r["joints"], r["convention"]
+    """(dh, joints, convention) from the given table, or from the link lengths of a planar arm."""
+    if "dh" in p:
+        return p["dh"], p["joints"], p["convention"]
+    lengths = p["link_lengths"]
+    return [[l, 0, 0, 0] for l in lengths], "R" * len(lengths), "standard"
+
+
+def _q(p):
+    return p["q"] if "q" in p else p["theta"]
 
 
 def check_dh_fk(i, p):
     dh, jt, conv = _dh(p)
-    assert close(ans(i, "T_0n"), dh_fk(dh, p["theta"], jt, conv))
+    assert close(ans(i, "T_0n"), dh_fk(dh, _q(p), jt, conv))
 
 
 def check_dh_jacobian(i, p):
     dh, jt, conv = _dh(p)
-    J = fd_geometric(lambda q: dh_fk(dh, q, jt, conv), p["theta"])
+    J = fd_geometric(lambda q: dh_fk(dh, q, jt, conv), _q(p))
     assert np.abs(ans(i, "J") - J).max() < 1e-6
 
 
@@ -182,7 +195,7 @@ def check_dh_to_poe(i, p):
 
 def _planar_J(p, rows):
     dh, jt, conv = _dh(p)
-    return fd_geometric(lambda q: dh_fk(dh, q, jt, conv), p["theta"])[rows]
+    return fd_geometric(lambda q: dh_fk(dh, q, jt, conv), _q(p))[rows]
 
 
 def check_joint_rates(i, p):
@@ -209,39 +222,41 @@ def check_max_tip_speed(i, p):
 
 def check_singularities(i, p):
     dh, jt, conv = _dh(p)
-    J = fd_geometric(lambda q: dh_fk(dh, q, jt, conv), p["theta"])
+    J = fd_geometric(lambda q: dh_fk(dh, q, jt, conv), _q(p))
     if len(jt) == 2:
         J = J[:2]
         assert abs(ans(i, "det")[0, 0] - np.linalg.det(J)) < 1e-6
     smin = np.linalg.svd(J, compute_uv=False)[-1]
     assert (ans(i, "singular")[0, 0] == 1) == (smin < 1e-5)
+    why = i.part("why")
+    assert (why.answer[0, 0] == why.choices[0].number) == (smin >= 1e-5)  # "not singular" is the first reason
 
 
 def check_manipulability(i, p):
-    rows = [0, 1] if len(p["robot"]["joints"]) == 2 else [0, 1, 5]
+    rows = [0, 1] if len(p["link_lengths"]) == 2 else [0, 1, 5]
     J = _planar_J(p, rows)
     assert abs(ans(i, "w")[0, 0] - np.sqrt(abs(np.linalg.det(J @ J.T)))) < 1e-6
     assert close(ans(i, "axes").ravel(), np.sqrt(np.sort(np.linalg.eigvalsh(J @ J.T))[::-1]), 1e-5)
 
 
 def check_static_torques(i, p):
-    F = np.array(p["F"])
     tau = ans(i, "tau").ravel()
-    if "dh" in p["robot"]:
-        l1, l2 = p["robot"]["dh"][1][0], i.figure["robot"]["link_lengths"][1]
+    if "link_lengths" in p:
+        F = np.array(p["F_tip"])
+        l1, l2 = p["link_lengths"]
         s2, c2 = np.sin(p["theta"][1]), np.cos(p["theta"][1])
         assert close(tau, [l1 * s2 * F[0] + (l2 + l1 * c2) * F[1], l2 * F[1]])  # Craig's closed form
     else:
         S, M = robot_poe(p)
-        assert close(tau, mr.JacobianSpace(S, np.array(p["theta"])).T @ F)
+        assert close(tau, mr.JacobianSpace(S, np.array(p["theta"])).T @ np.array(p["F_s"]))
 
 
 def check_velocity_propagation(i, p):
     dh, jt, conv = _dh(p)
-    l_last = i.figure["robot"]["link_lengths"][-1]
+    tool = np.array(p["tool"])
 
     def tip(q):
-        return dh_fk(dh, q, jt, conv) @ trans(x=l_last)
+        return dh_fk(dh, q, jt, conv) @ tool
 
     J = fd_geometric(tip, p["theta"])
     v0 = J[:3] @ np.array(p["theta_dot"])
@@ -258,17 +273,19 @@ def _pose_ok(S, M, q, T, position_only=False):
 def check_ik_numerical(i, p):
     S, M = robot_poe(p)
     B = mr.Adjoint(mr.TransInv(M)) @ S
-    chk = i.part("theta").check
-    T = np.array(chk["T_target"])
+    T = np.array(p["T_sd"])
+    U, _, Vt = np.linalg.svd(T[:3, :3])  # the key is computed from the nearest exact transform to what is shown
+    T[:3, :3] = U @ Vt
     th0 = np.array(p["theta0"])
+    frame = i.options["frame"]
     theta = ans(i, "theta").ravel()
     Tq = mr.FKinSpace(M, S, theta)
     assert np.abs(Tq - T).max() < 5e-3
-    mr_theta, ok = (mr.IKinBody(B, M, T, th0, 1e-3, 1e-3) if p["frame"] == "body" else mr.IKinSpace(S, M, T, th0, 1e-3, 1e-3))
+    mr_theta, ok = (mr.IKinBody(B, M, T, th0, 1e-3, 1e-3) if frame == "body" else mr.IKinSpace(S, M, T, th0, 1e-3, 1e-3))
     assert ok and np.allclose(mr_theta, theta, rtol=1e-6, atol=1e-6)
-    J = mr.JacobianBody(B, th0) if p["frame"] == "body" else mr.JacobianSpace(S, th0)
+    J = mr.JacobianBody(B, th0) if frame == "body" else mr.JacobianSpace(S, th0)
     Vb = mr.se3ToVec(mr.MatrixLog6(mr.TransInv(mr.FKinSpace(M, S, th0)) @ T))
-    V = Vb if p["frame"] == "body" else mr.Adjoint(mr.FKinSpace(M, S, th0)) @ Vb
+    V = Vb if frame == "body" else mr.Adjoint(mr.FKinSpace(M, S, th0)) @ Vb
     assert np.abs(ans(i, "theta1").ravel() - (th0 + np.linalg.pinv(J) @ V)).max() < 1e-6
 
 
@@ -277,7 +294,7 @@ def _check_sets(i, position_only=False):
         assert len(i.parts) == 1
         return
     chk = i.part("solutions").check
-    S, M, T = np.array(chk["S"]), np.array(chk["M"]), np.array(chk["T_target"])
+    S, M, T = chk.S, chk.M, chk.T_target
     sols = ans(i, "solutions")
     assert sols.shape[1] == i.part("count").answer[0, 0]
     for k in range(sols.shape[1]):
@@ -285,7 +302,7 @@ def _check_sets(i, position_only=False):
 
 
 def check_ik_planar_2r(i, p):
-    l1, l2 = i.figure["robot"]["link_lengths"]
+    l1, l2 = p["link_lengths"]
     x, y = p["target"]
     c2 = (x * x + y * y - l1 * l1 - l2 * l2) / (2 * l1 * l2)
     expected = 0 if abs(c2) > 1 + 1e-9 else (1 if abs(abs(c2) - 1) < 1e-9 else 2)
@@ -302,13 +319,14 @@ def check_ik_spherical_wrist(i, p):
     dh, jt, conv = _dh(p)
     sols = ans(i, "solutions")
     for k in range(sols.shape[1]):  # and by elementary DH matrices
-        assert np.abs(dh_fk(dh, sols[:, k], jt, conv) - np.array(i.part("solutions").check["T_target"])).max() < 1e-6
-    if p["robot"]["name"] == "PUMA 560":
+        assert np.abs(dh_fk(dh, sols[:, k], jt, conv) - i.part("solutions").check.T_target).max() < 1e-6
+    assert np.abs(i.part("solutions").check.T_target - np.array(p["T_sd"])).max() < 1e-4  # the key's target is what is shown
+    if i.options["robot"] == "puma-560":
         assert sols.shape[1] == 8
 
 
 def check_workspace_planar(i, p):
-    l = np.array(i.figure["robot"]["link_lengths"])
+    l = np.array(p["link_lengths"])
     grid = np.linspace(-np.pi, np.pi, 181)  # 2° steps; θ2 = 0 and π (the extremes of reach) are on the grid
     q = np.array(np.meshgrid(*[grid] * len(l), indexing="ij")).reshape(len(l), -1)
     if len(l) == 3:
@@ -321,6 +339,20 @@ def check_workspace_planar(i, p):
     if len(l) == 3:  # dexterous: the 2R wrist annulus must hold the whole circle of radius l3
         l1, l2, l3 = l
         assert ans(i, "d_max")[0, 0] == pytest.approx(l1 + l2 - l3) and ans(i, "d_min")[0, 0] == pytest.approx(abs(l1 - l2) + l3)
+
+
+def assert_no_answer_given(inst):
+    """Written apart from the registry's own rule: no given array is an answer, its transpose, or its flattening."""
+    for name, value in inst.given.items():
+        if isinstance(value, (str, bool)):
+            continue
+        g = np.asarray(value, dtype=float)
+        for part in inst.parts:
+            a = part.answer
+            if a.size < 2 or g.size != a.size:
+                continue
+            for form in (a, a.T):
+                assert not np.allclose(g.ravel(), form.ravel(), rtol=0, atol=1e-9), (inst.type, name, part.name)
 
 
 CHECKS = {name[len("check_"):].replace("_", "-"): fn for name, fn in globals().items() if name.startswith("check_")}
@@ -339,12 +371,13 @@ def test_stress(type_id):
         assert "NaN" not in text and "Infinity" not in text
         back = problems.Instance.from_dict(json.loads(text))
         assert back.to_json() == text
-        assert_well_posed(Draft(inst.params, inst.statement, list(inst.parts)))  # still well-posed after the round trip
+        assert_well_posed(Draft(inst.given, inst.statement, list(inst.parts)))  # still well-posed after the round trip
+        assert_no_answer_given(inst)
         for part in inst.parts:
             assert part.answer.ndim == 2 and part.points > 0
             if part.kind in ("vector", "twist", "screw", "joint-angles"):
                 assert part.answer.shape[1] == 1
         try:
-            check(inst, inst.params)
+            check(inst, inst.given)
         except AssertionError as exc:
             raise AssertionError(f"{type_id} seed {seed}: {exc}") from exc

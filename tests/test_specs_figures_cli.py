@@ -7,10 +7,12 @@ import pytest
 
 from kinegrade import problems
 from kinegrade.cli import main
-from kinegrade.problems.figures import render_instance, render_robot
+from kinegrade.problems.figures import render_svg, scene
+from kinegrade.problems.figures.mpl import render
+from kinegrade.problems.model import Figure
 from kinegrade.problems.robots import NAMED, named_robot
 from kinegrade.problems.spec import (
-    example_spec_path, instances_for, load_spec, spec_from_dict, student_seed,
+    example_spec_path, exam_seed, instances_for, load_spec, spec_from_dict, student_seed,
 )
 
 MINIMAL = """
@@ -44,6 +46,20 @@ def test_secret_from_file_and_environment(tmp_path, monkeypatch):
     assert s1.secret == s2.secret == b"file-secret-123"
     other = spec_from_dict(base | {"secret": "another-secret"})
     assert instances_for(s1, "ada")[0].seed != instances_for(other, "ada")[0].seed
+
+
+def test_exam_versions_have_seeds_of_their_own():
+    assert exam_seed(b"s3cret-key", "hw", 1, 0) != student_seed(b"s3cret-key", "hw", "version-1", 0)
+    assert exam_seed(b"s3cret-key", "hw", 1, 0) == exam_seed(b"s3cret-key", "hw", 1, 0)
+
+
+def test_the_assignment_id_pins_the_seeds_whatever_the_title():
+    base = {"secret": "s3cret-key", "problems": [{"type": "poe-fk"}], "id": "hw-3"}
+    a = spec_from_dict(base | {"title": "Homework 3"})
+    b = spec_from_dict(base | {"title": "Homework 3 (fixed typo)"})
+    assert instances_for(a, "ada")[0].to_json() == instances_for(b, "ada")[0].to_json()
+    with pytest.raises(ValueError, match="'id' must be lowercase"):
+        spec_from_dict(base | {"title": "x", "id": "HW 3"})
 
 
 def test_hmac_seeds():
@@ -84,19 +100,38 @@ def test_shipped_specs_cover_every_type():
     assert covered == set(problems.types())
 
 
-def test_figures_are_deterministic_and_drawn_for_robot_problems():
+def test_figures_are_one_scene_drawn_by_two_back_ends_deterministically():
     for name in NAMED:
-        svg = render_robot(named_robot(name).to_dict(), "svg")
-        assert svg.startswith(b"<?xml") and svg == render_robot(named_robot(name).to_dict(), "svg")
-        assert render_robot(named_robot(name).to_dict(), "pdf") == render_robot(named_robot(name).to_dict(), "pdf")
-        png = render_robot(named_robot(name).to_dict(), "png")
-        assert png[:8] == b"\x89PNG\r\n\x1a\n"
+        fig = Figure(named_robot(name).to_dict())
+        svg = render_svg(fig)
+        assert svg.startswith("<svg") and svg == render_svg(fig) and "<script" not in svg
+        assert render(fig, "pdf") == render(fig, "pdf")
+        assert render(fig, "png")[:8] == b"\x89PNG\r\n\x1a\n"
+        sc = scene(fig)
+        assert sc.title == f"{named_robot(name).name} at home" and "seed" not in sc.title
+        for label in sc.labels:  # what the SVG shows is what matplotlib draws: the same labels
+            assert label.text in svg
     for t in problems.types():
         inst = problems.generate(t, 2)
-        if "robot" in inst.params:
-            assert inst.figure is not None and b"J1" in render_instance(inst, "svg")
+        if inst.figure is not None:
+            text = render_svg(inst.figure)
+            assert "J1" in text and "random" not in text.lower() and "seed" not in text.lower()
     with pytest.raises(ValueError, match="fmt"):
-        render_robot(named_robot("ur5").to_dict(), "gif")
+        render(Figure(named_robot("ur5").to_dict()), "gif")
+
+
+def test_figures_of_a_configuration_show_it():
+    from kinegrade.problems.figures import geometry
+
+    inst = problems.generate("singularities", 4)
+    robot, q = inst.figure.robot, inst.figure.q
+    *_, T = geometry(robot, q)
+    l1, l2 = inst.given["link_lengths"]
+    t1, t2 = q
+    assert np.allclose(T[:2, 3], [l1 * np.cos(t1) + l2 * np.cos(t1 + t2), l1 * np.sin(t1) + l2 * np.sin(t1 + t2)])
+    assert "at the given joint values" in scene(inst.figure).title
+    statics = problems.generate("static-torques", 4)
+    assert statics.figure.force is not None and "F" in [lab.text for lab in scene(statics.figure).labels]
 
 
 def run(capsys, *argv):
@@ -114,7 +149,7 @@ def test_list_and_generate(capsys):
     data = json.loads(out)
     assert code == 0 and len(data) == 2
     assert data[1] == problems.generate("poe-fk", 5, joints="RRPR").to_dict()
-    code, out, _ = run(capsys, "generate", "dh-link-transform", "--seed", "1", "--option", "hand=false", "--markdown")
+    code, out, _ = run(capsys, "generate", "dh-link-transform", "--seed", "1", "--option", "hand=false")
     assert code == 0 and "### Answer" in out
 
 
@@ -145,7 +180,7 @@ def test_demo_layout_and_determinism(tmp_path):
     md = (base / "problem-set.md").read_text()
     assert md.count("## Problem") == len(problems.types()) and "figures/" in md and "### Worked solution" in md
     for sub in ("prairielearn/infoCourse.json", "notebooks/students/ada.ipynb", "notebooks/key/key.json",
-                "exam/version-2/key.pdf", "exam/versions.csv", "keys/index.html", "keys/sample-student.html"):
+                "exam/version-2/key.pdf", "exam/versions.csv", "keys/index.html", "keys/sample.html"):
         assert (tmp_path / "a" / sub).is_file(), sub
     files_a = sorted(p.relative_to(tmp_path / "a") for p in (tmp_path / "a").rglob("*") if p.is_file())
     files_b = sorted(p.relative_to(tmp_path / "b") for p in (tmp_path / "b").rglob("*") if p.is_file())

@@ -28,10 +28,13 @@ CASES = [
     (ref.log_transform, (BAD_M,), "T", "bottom row"),
     (ref.adjoint, (np.eye(3),), "T", "4×4"),
     (ref.revolute_screw, ([0, 0, 0], [1, 2, 3]), "axis", "non-zero"),
-    (ref.fk_dh, ([[0, 0, 0, 0]], [0], "RR", "standard"), "joints", "1 letters"),
-    (ref.fk_dh, ([[0, 0, 0, 0]], [0], "X", "standard"), "joints", "R .*revolute"),
-    (ref.fk_dh, ([[0, 0, 0, 0]], [0], "R", "craig"), "convention", "'standard'"),
-    (ref.fk_dh, ([[0, 0, 0]], [0], "R", "standard"), "dh", r"n×4"),
+    (ref.DHChain, ([[0, 0, 0, 0]], "RR", "standard"), "joints", "1 letters"),
+    (ref.DHChain, ([[0, 0, 0, 0]], "X", "standard"), "joints", "R .*revolute"),
+    (ref.DHChain, ([[0, 0, 0, 0]], "R", "craig"), "convention", "'standard'"),
+    (ref.DHChain, ([[0, 0, 0]], "R", "standard"), "dh", r"n×4"),
+    (ref.DHChain, ([[0, 0, 0, 0]], "R", "standard", np.eye(3)), "tool", "4×4"),
+    (ref.fk_dh, (ref.DHChain([[0, 0, 0, 0]], "R", "standard"), [0, 1]), "q", "1 joint value"),
+    (ref.fk_dh, ([[0, 0, 0, 0]], [0]), "chain", "DHChain"),
     (ref.ik_body, (S2, M, M, [0, 0], -1.0), "eomg", "positive"),
     (ref.ik_body, (S2, M, M, [0, 0], 1e-3, 1e-3, 2.5), "max_iterations", "non-negative integer"),
     (ref.solve_ik, (S2, M, M), None, None),
@@ -39,7 +42,7 @@ CASES = [
     (ref.joint_rates, (np.eye(2), [1, 2, 3]), "V", "2 components"),
     (ref.max_tip_speed, (np.eye(2), [1, -1], [1, 0]), "limits", "positive"),
     (ref.max_tip_speed, (np.eye(2), 1, [1, 0], "fastest"), "mode", "'component' or 'pure'"),
-    (ref.ik_spherical_wrist, (np.zeros((5, 4)), np.eye(4), "modified"), "dh", "6×4"),
+    (ref.ik_spherical_wrist, (ref.DHChain(np.zeros((5, 4)), "RRRRR", "modified"), np.eye(4)), "chain", "six-joint"),
 ]
 
 
@@ -58,3 +61,16 @@ def test_bad_input_names_the_argument(func, args, argname, expected):
 def test_solve_ik_rejects_a_legacy_random_state():
     with pytest.raises(ValueError, match="rng: expected a numpy.random.Generator"):
         ref.solve_ik(S2, M, M, rng=np.random.RandomState(0))
+
+
+def test_the_old_dh_argument_order_still_works_for_one_release_and_warns():
+    dh = [[1, 0, 0, 0], [1, 0, 0, 0]]
+    chain = ref.DHChain(dh, "RR", "standard")
+    with pytest.warns(DeprecationWarning, match="DHChain"):
+        old = ref.fk_dh(dh, [0.3, 0.4], "RR", "standard")
+    assert np.array_equal(old, ref.fk_dh(chain, [0.3, 0.4]))
+    with pytest.warns(DeprecationWarning):
+        S, B, M = ref.dh_to_poe(dh, "RR", "standard")
+    assert np.array_equal(M, ref.dh_to_poe(chain)[2])
+    with pytest.raises(ValueError, match="extra arguments"):
+        ref.fk_dh(chain, [0, 0], "RR", "standard")

@@ -5,6 +5,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from kinegrade.reference import (
+    DHChain,
     fk_dh,
     frames_dh,
     is_singular,
@@ -24,7 +25,7 @@ TWO_LINK = [[0.5, 0, 0, 0], [0.5, 0, 0, 0]]
 
 def test_seed_002_example_3_joint_rates():
     q = np.radians([45, 170])
-    J = jacobian_dh(TWO_LINK, q, "RR", "standard")
+    J = jacobian_dh(DHChain(TWO_LINK, "RR", "standard"), q)
     q_dot = joint_rates(J, [0.1, 0], rows=[0, 1])
     a1 = a2 = 0.5
     s1, c1, s12, c12 = np.sin(q[0]), np.cos(q[0]), np.sin(q.sum()), np.cos(q.sum())
@@ -40,14 +41,14 @@ def test_joint_rates_redundant_and_singular():
     q_dot = joint_rates(J, V)
     assert np.abs(J @ q_dot - V).max() < 1e-12
     assert np.abs(q_dot - np.linalg.pinv(J) @ V).max() < 1e-12  # minimum norm
-    J = jacobian_dh(TWO_LINK, [0.3, 0.0], "RR", "standard")  # stretched: θ2 = 0
+    J = jacobian_dh(DHChain(TWO_LINK, "RR", "standard"), [0.3, 0.0])  # stretched: θ2 = 0
     with pytest.raises(ValueError, match="singular"):
         joint_rates(J, [0.1, 0], rows=[0, 1])
 
 
 def test_seed_002_example_4_max_speed():
     assert max_tip_speed([[-0.0668, 0.2868]], 20, [1]) == pytest.approx(7.072)
-    J = jacobian_dh(TWO_LINK, np.radians([45, 170]), "RR", "standard")
+    J = jacobian_dh(DHChain(TWO_LINK, "RR", "standard"), np.radians([45, 170]))
     assert max_tip_speed(J[:2], 20, [1, 0]) == pytest.approx(20 * 0.5 * np.sin(np.pi / 4), abs=1e-12)
 
 
@@ -81,18 +82,18 @@ def test_manipulability_and_ellipsoid():
             u = E.axes[:, k] * E.lengths[k]
             t = np.linalg.pinv(J) @ u
             assert np.linalg.norm(t) == pytest.approx(1) and np.allclose(J @ t, u)
-    J = jacobian_dh(TWO_LINK, [0.4, 0.0], "RR", "standard")[:2]
+    J = jacobian_dh(DHChain(TWO_LINK, "RR", "standard"), [0.4, 0.0])[:2]
     assert manipulability(J) == pytest.approx(0, abs=1e-15)
     assert manipulability_ellipsoid(J).condition == np.inf
 
 
 def test_singularity_of_the_stretched_2r_arm():
-    J = jacobian_dh(TWO_LINK, [0.4, 0.0], "RR", "standard")[:2]
+    J = jacobian_dh(DHChain(TWO_LINK, "RR", "standard"), [0.4, 0.0])[:2]
     a = singularity_analysis(J)
     assert a.singular and a.rank == 1
     radial = np.array([np.cos(0.4), np.sin(0.4)])
     assert abs(abs(a.lost_directions[:, 0] @ radial) - 1) < 1e-12  # cannot move along the arm
-    assert not is_singular(jacobian_dh(TWO_LINK, [0.4, 0.3], "RR", "standard")[:2])
+    assert not is_singular(jacobian_dh(DHChain(TWO_LINK, "RR", "standard"), [0.4, 0.3])[:2])
 
 
 def test_craigs_two_link_velocity_example():
@@ -102,7 +103,7 @@ def test_craigs_two_link_velocity_example():
     tool[0, 3] = l2
     for _ in range(20):
         q, qd = rng.uniform(-3, 3, 2), rng.normal(size=2)
-        r = propagate_velocities([[0, 0, 0, 0], [l1, 0, 0, 0]], q, qd, "RR", tool=tool)
+        r = propagate_velocities(DHChain([[0, 0, 0, 0], [l1, 0, 0, 0]], "RR", "modified", tool), q, qd)
         s1, c1, s2, c2 = np.sin(q[0]), np.cos(q[0]), np.sin(q[1]), np.cos(q[1])
         s12, c12 = np.sin(q.sum()), np.cos(q.sum())
         assert np.allclose(r.v[-1], [l1 * s2 * qd[0], l1 * c2 * qd[0] + l2 * qd.sum(), 0], atol=1e-14)
@@ -117,17 +118,17 @@ def test_propagation_agrees_with_the_jacobian(seed, n, convention):
     dh = rng.normal(size=(n, 4))
     joints = "".join(rng.choice(["R", "P"], n))
     q, qd = rng.uniform(-3, 3, n), rng.normal(size=n)
-    J = jacobian_dh(dh, q, joints, convention)
-    r = propagate_velocities(dh, q, qd, joints, convention)
+    J = jacobian_dh(DHChain(dh, joints, convention), q)
+    r = propagate_velocities(DHChain(dh, joints, convention), q, qd)
     assert np.abs(r.v_base - J[:3] @ qd).max() < 1e-11
     assert np.abs(r.omega_base - J[3:] @ qd).max() < 1e-11
     # statics: τ = Jᵀ F with F = [f; n] at the tip, in base axes
     F_tip = rng.normal(size=6)
-    R = fk_dh(dh, q, joints, convention)[:3, :3]
+    R = fk_dh(DHChain(dh, joints, convention), q)[:3, :3]
     F_base = np.r_[R @ F_tip[:3], R @ F_tip[3:]]
-    forces = propagate_forces(dh, q, F_tip, joints, convention)
+    forces = propagate_forces(DHChain(dh, joints, convention), q, F_tip)
     assert np.abs(forces.tau - joint_torques(J, F_base)).max() < 1e-11
-    assert len(frames_dh(dh, q, joints, convention)) == n + 1
+    assert len(frames_dh(DHChain(dh, joints, convention), q)) == n + 1
 
 
 def test_craigs_two_link_statics_example():
@@ -136,7 +137,7 @@ def test_craigs_two_link_statics_example():
     tool[0, 3] = l2
     q = np.array([0.4, 1.1])
     fx, fy = 2.0, -3.0
-    r = propagate_forces([[0, 0, 0, 0], [l1, 0, 0, 0]], q, [fx, fy, 0, 0, 0, 0], "RR", tool=tool)
+    r = propagate_forces(DHChain([[0, 0, 0, 0], [l1, 0, 0, 0]], "RR", "modified", tool), q, [fx, fy, 0, 0, 0, 0])
     s2, c2 = np.sin(q[1]), np.cos(q[1])
     assert np.allclose(r.tau, [l1 * s2 * fx + (l2 + l1 * c2) * fy, l2 * fy], atol=1e-14)
     # τ = ³Jᵀ ³F with Craig's ³J = [[l1 s2, 0], [l1 c2 + l2, l2]]

@@ -1,31 +1,31 @@
-"""Joint rates for a desired tip velocity: kinegrade problem type joint-rates, exported by kinegrade 0.1.0.
+"""Joint rates for a desired tip velocity: kinegrade problem type joint-rates, exported by kinegrade 0.2.0.
 
 Each variant is drawn from data["variant_seed"]; grading uses the kinegrade
 grader in serverFilesCourse/kinegrade_pl (numpy and scipy only).
 Regenerate with `kinegrade export prairielearn` rather than editing.
 """
 
-from kinegrade_pl import pl
+from kinegrade_pl.prairielearn import runtime
 
 TYPE = "joint-rates"
 OPTIONS = {'case': 'under-actuated'}
 
 
 def generate(data):
-    pl.generate(data, TYPE, OPTIONS)
+    runtime.generate(data, TYPE, OPTIONS)
 
 
 def parse(data):
-    pl.parse(data)
+    runtime.parse(data, TYPE, OPTIONS)
 
 
 def grade(data):
-    pl.grade(data)
+    runtime.grade(data, TYPE, OPTIONS)
 
 
 def test(data):
-    pl.test(data)
+    runtime.test(data, TYPE, OPTIONS)
 
 
 def file(data):
-    return pl.file(data)
+    return runtime.file(data, TYPE, OPTIONS)

@@ -1,0 +1,103 @@
+"""Grading results: one part's :class:`Grade`, one instance's :class:`InstanceGrade`, serialised per target."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class Grade:
+    """The grade of one part.
+
+    Attributes
+    ----------
+    score : float in [0, 1]
+    feedback : str
+        One or two sentences for the student.
+    diagnosis : str or None
+        A mistake code (see ``kinegrade.problems.model.MISTAKE_CODES``) or None.
+    format_error : str or None
+        Why the input could not be read; such a submission is invalid, not wrong.
+    details : dict
+        Per entry / column / solution results.
+    """
+
+    score: float
+    feedback: str
+    diagnosis: str | None = None
+    format_error: str | None = None
+    details: dict = field(default_factory=dict)
+
+    @property
+    def valid(self) -> bool:
+        return self.format_error is None
+
+    def to_dict(self) -> dict:
+        return {"score": self.score, "feedback": self.feedback, "diagnosis": self.diagnosis,
+                "format_error": self.format_error, "details": self.details}
+
+
+def shape_text(a):
+    return "×".join(str(x) for x in a.shape)
+
+
+def fmt_cols(cols):
+    cols = [c + 1 for c in cols]
+    return ("column " if len(cols) == 1 else "columns ") + ", ".join(map(str, cols[:-1])) + (" and " if len(cols) > 1 else "") + str(cols[-1])
+
+
+def with_note(text, note):
+    return f"{text} {note}" if note else text
+
+
+#: The one wording of a part left blank, in every product.
+NO_ANSWER = "No answer was given."
+
+
+@dataclass(frozen=True)
+class InstanceGrade:
+    """All parts of one instance: per-part grades and points, and the total.
+
+    One results object, serialised per target: :meth:`to_dict` (JSON), :meth:`rows`
+    (one row per part, for CSV gradebooks) and :meth:`to_pl` (PrairieLearn's
+    ``partial_scores`` and ``score``).
+    """
+
+    type: str
+    seed: int
+    grades: dict
+    points: dict
+    max_points: dict
+
+    @property
+    def total(self) -> float:
+        return round(sum(self.points.values()), 10)
+
+    @property
+    def max_total(self) -> float:
+        return float(sum(self.max_points.values()))
+
+    def to_dict(self) -> dict:
+        return {"type": self.type, "seed": self.seed, "total": self.total, "max_points": self.max_total,
+                "parts": {k: g.to_dict() | {"points": self.points[k], "max_points": self.max_points[k]}
+                          for k, g in self.grades.items()}}
+
+    def rows(self) -> list:
+        """One plain row per part: part, score, points, max, diagnosis, format error, feedback."""
+        return [{"part": name, "score": round(g.score, 4), "points": self.points[name], "max": self.max_points[name],
+                 "diagnosis": g.diagnosis or "", "format_error": g.format_error or "", "feedback": g.feedback}
+                for name, g in self.grades.items()]
+
+    def to_pl(self, data: dict, escape) -> None:
+        """Write PrairieLearn's ``partial_scores`` (weight 1 per part), ``score`` and the feedback shown.
+
+        ``escape`` turns feedback text into safe HTML (PrairieLearn renders it as HTML).
+        """
+        shown = []
+        for name, g in self.grades.items():
+            text = escape(g.feedback)
+            data["partial_scores"][name] = {"score": float(g.score), "weight": 1, "feedback": text}
+            shown.append({"name": name, "text": text})
+        data["feedback"]["parts"] = shown
+        n = len(self.grades)
+        data["score"] = sum(float(g.score) for g in self.grades.values()) / n if n else 0.0

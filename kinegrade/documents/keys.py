@@ -1,0 +1,83 @@
+"""Instructor answer keys with worked steps: standalone HTML (MathML, no network), Markdown and LaTeX.
+
+    kinegrade key SPEC [--roster ROSTER.csv] --out DIR
+        DIR/<id>.html, <id>.md, <id>.tex per student (or one sample variant); DIR/index.html
+"""
+
+from __future__ import annotations
+
+import json
+from importlib.resources import files
+from pathlib import Path
+
+from markupsafe import Markup
+
+from ..files import atomic_write, read_json
+from ..problems.figures import render_svg
+from ..problems.spec import Spec, instances_for
+from ..render.answers import answer_latex, symbol
+from ..render.html import inline_html, markdown_html, mathml, steps_html
+from ..templating import render
+from .exam import document_latex, key_problem
+from .problemset import instance_markdown
+
+SAMPLE = "sample"
+MANIFEST = ".kinegrade-keys.json"
+
+
+def _css() -> Markup:
+    return Markup(files("kinegrade.templates").joinpath("keys", "key.css").read_text(encoding="utf-8"))
+
+
+def key_html(spec: Spec, student: str, instances) -> str:
+    """One student's key as a standalone HTML page (math as MathML)."""
+    problems = []
+    for k, (inst, p) in enumerate(zip(instances, spec.problems), 1):
+        kv = inst.key_view()
+        parts = []
+        for slot in kv.student.slots:
+            part = kv.part(slot.name)
+            parts.append({"label": Markup(mathml(symbol(slot.name))), "points": f"{slot.points:g}",
+                          "prompt": Markup(inline_html(slot.prompt, mathml)), "choices": slot.choices,
+                          "answer": Markup(mathml(f"{symbol(slot.name)} = {answer_latex(part)}"))})
+        svg = render_svg(inst.figure) if inst.figure is not None else None
+        problems.append({"number": k, "title": p.title, "points": f"{inst.points:g}", "type": inst.type, "seed": inst.seed,
+                         "statement": Markup(markdown_html(inst.statement, mathml)), "figure": Markup(svg) if svg else None,
+                         "parts": parts, "steps": Markup(steps_html(kv.steps, mathml))})
+    return render("html", "keys/key.html.j2", title=spec.title, student=student, css=_css(), problems=problems)
+
+
+def key_markdown(spec: Spec, student: str, instances) -> str:
+    return f"# {spec.title}: key for {student}\n\n" + "\n".join(instance_markdown(i, k, None) for k, i in enumerate(instances, 1))
+
+
+def key_latex(spec: Spec, student: str, instances) -> str:
+    problems = [key_problem(i.key_view(), k, p.title, None) for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
+    return document_latex(spec, problems, f"Answer key for {student}", True, sum(i.points for i in instances))
+
+
+def write_keys(spec: Spec, students, out_dir) -> dict:
+    """One key per student (or variant) as HTML, Markdown and LaTeX, and an index page.
+
+    Keys that an earlier run wrote into ``out_dir`` (listed in its ``.kinegrade-keys.json``)
+    for students no longer listed are removed, so the folder and its index always agree;
+    no other file is touched.
+    """
+    out = Path(out_dir)
+    students = list(students)
+    manifest = out / MANIFEST
+    before = set(read_json("--out", manifest)) if manifest.is_file() else set()
+    written = []
+    for sid in students:
+        instances = instances_for(spec, sid)
+        for suffix, text in (("html", key_html(spec, sid, instances)), ("md", key_markdown(spec, sid, instances)),
+                             ("tex", key_latex(spec, sid, instances))):
+            atomic_write(out / f"{sid}.{suffix}", text)
+            written.append(f"{sid}.{suffix}")
+    stale = sorted(before - set(written) - {"index.html"})
+    for name in stale:
+        if "/" not in name and (out / name).is_file():
+            (out / name).unlink()
+    atomic_write(out / "index.html", render("html", "keys/index.html.j2", title=spec.title, css=_css(), students=students))
+    atomic_write(manifest, json.dumps(written, indent=0) + "\n")
+    return {"out": out, "keys": len(students), "removed": stale}

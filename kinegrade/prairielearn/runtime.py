@@ -1,0 +1,245 @@
+"""The runtime of exported PrairieLearn questions: server.py's phases on PrairieLearn's ``data``.
+
+Exported questions import this module as ``kinegrade_pl.prairielearn.runtime``, from the
+copy of kinegrade's runtime modules the exporter writes to ``serverFilesCourse/kinegrade_pl/``
+(the explicit list in :data:`kinegrade.prairielearn.export.RUNTIME`: numpy and scipy only;
+neither kinegrade nor PrairieLearn's ``prairielearn`` library is needed).
+
+Phases (PrairieLearn's order: generate; then per submission the elements parse, then
+``parse``; the elements grade, then ``grade``):
+
+- ``generate``: the variant from ``data["variant_seed"]`` with a seeded
+  ``numpy.random.Generator``. ``params`` hold only what the page shows: the student view
+  rendered (statement HTML with math, prompts, the shape rule, tolerances, choices);
+  ``correct_answers`` are the keys PrairieLearn's answer panel shows (2-D arrays in
+  PrairieLearn's ndarray encoding). The instance itself (mistakes, checks) is never stored:
+  every later phase regenerates it from the seed.
+- ``parse``: re-reads what the element could not (``pi/2``, ``sqrt(3)/2``) with the kinegrade
+  parser, turns a 1×n typed for an n×1 into a column with a notice; every message is
+  escaped HTML, with the quoted input in ``<code>``.
+- ``grade``: :func:`kinegrade.grader.grade_instance` (IK by forward kinematics, named
+  mistakes as feedback) written as ``partial_scores`` with weight 1, and the weighted score.
+- ``test``: correct, incorrect and invalid submissions for PrairieLearn's "Test" button,
+  predicting exactly what ``grade`` writes (it runs the same grading).
+- ``file``: the variant's figure as SVG.
+"""
+
+from __future__ import annotations
+
+import string
+from functools import lru_cache
+
+import numpy as np
+
+from ..grader import FormatError, grade_instance, parse_matrix
+from ..problems import generate as generate_instance
+from ..problems.figures import render_svg
+from ..problems.model import Kind
+from ..render.answers import shape_help, typed
+from ..render.html import escape, inline_html, markdown_html
+
+SEED_MODULUS = 2 ** 63
+
+
+# --- JSON encodings ----------------------------------------------------------------
+
+def to_json(a) -> dict:
+    """PrairieLearn's ndarray encoding of a 2-D float array (plain floats, no NaN).
+
+    Kept here rather than importing ``prairielearn.to_json`` so the local tester can run
+    questions without PrairieLearn; it writes the same encoding (``np_encoding_version`` 1).
+    """
+    a = np.asarray(a, dtype=float)
+    return {"_type": "ndarray", "_value": [[float(x) + 0.0 for x in r] for r in a], "_dtype": "float64"}
+
+
+def from_json(v):
+    """A value from ``submitted_answers``: ndarray encodings become 2-D arrays; strings stay strings."""
+    if isinstance(v, dict) and v.get("_type") == "ndarray":
+        return np.atleast_2d(np.array(v["_value"], dtype=float))
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return np.array([[float(v)]])
+    if isinstance(v, str):
+        return v
+    raise FormatError("unrecognised submitted value")
+
+
+def format_error_html(message: str, raw=None) -> str:
+    """A format error as PrairieLearn shows it (HTML): our message, escaped, and the input in ``<code>``."""
+    text = escape(message.rstrip(".") + ".")
+    if raw is not None:
+        shown = str(raw)
+        shown = shown if len(shown) <= 200 else shown[:200] + "…"
+        text += f" You typed <code>{escape(shown)}</code>."
+    return text
+
+
+# --- the instance, regenerated per phase -------------------------------------------------
+
+@lru_cache(maxsize=64)
+def _instance_cached(type_id, seed, options_key):
+    return generate_instance(type_id, seed, **dict(options_key))
+
+
+def instance_of(data, type_id, options):
+    """The variant's instance, drawn again from ``data["variant_seed"]`` (deterministic, cached per process)."""
+    seed = int(data["variant_seed"]) % SEED_MODULUS
+    return _instance_cached(type_id, seed, tuple(sorted(options.items())))
+
+
+def _choice_keys(n):
+    """pl-multiple-choice's keys for ``n`` options in fixed order: a, b, c, ..."""
+    return list(string.ascii_lowercase[:n])
+
+
+# --- phases ----------------------------------------------------------------------------
+
+def generate(data, type_id, options):
+    """Fill ``params`` (the rendered student view) and ``correct_answers``."""
+    inst = instance_of(data, type_id, options)
+    view = inst.student_view()
+    params = data["params"]
+    params["reads_rows_as_columns"] = True  # for the local tester: a row typed for a column is graded as the column
+    params["statement"] = markdown_html(view.statement)
+    params["figure"] = view.figure is not None
+    params["figure_alt"] = f"Figure: {view.figure.robot.get('name', 'the robot')}" if view.figure is not None else ""
+    params["parts"] = []
+    for slot in view.slots:
+        part = inst.part(slot.name)
+        t = slot.tolerance
+        entry = {"name": slot.name, "prompt": inline_html(slot.prompt), "help": shape_help(slot),
+                 "matrix": not slot.kind.is_number, "scalar": slot.kind == Kind.SCALAR, "count": slot.kind == Kind.COUNT,
+                 "choice": slot.kind == Kind.CHOICE, "rtol": float(t.rtol), "atol": float(t.atol), "choices": []}
+        if slot.kind == Kind.CHOICE:
+            right = part.answer[0, 0]
+            entry["choices"] = [{"text": f"{c.number}. {escape(c.text)}", "correct": "true" if c.number == right else "false"}
+                                for c in slot.choices]
+        elif slot.kind == Kind.COUNT:
+            data["correct_answers"][slot.name] = int(round(part.answer[0, 0]))
+        elif slot.kind == Kind.SCALAR:
+            data["correct_answers"][slot.name] = float(part.answer[0, 0])
+        else:
+            data["correct_answers"][slot.name] = to_json(part.answer)
+        params["parts"].append(entry)
+
+
+def _read(slot, value):
+    """A parsed value checked against the slot: numbers are one number; a row typed for a column is turned."""
+    if slot.kind.is_number:
+        if value.shape != (1, 1):
+            raise FormatError("give one number")
+        return float(value[0, 0]), None
+    if slot.columns == 1 and value.shape == (1, slot.rows) and slot.rows > 1:
+        return value.T, "You typed a row; it was read as a column."
+    return value, None
+
+
+def parse(data, type_id, options):
+    """Read what the elements could not; make columns of rows typed for columns. Messages are escaped HTML."""
+    view = instance_of(data, type_id, options).student_view()
+    for slot in view.slots:
+        name = slot.name
+        if slot.kind == Kind.CHOICE:
+            continue  # pl-multiple-choice parses its own options
+        raw = data["raw_submitted_answers"].get(name)
+        if raw is None:
+            continue
+        try:
+            value = parse_matrix(str(raw)).value if name in data["format_errors"] else from_json(data["submitted_answers"].get(name))
+            if isinstance(value, str):
+                value = parse_matrix(value).value
+            value, note = _read(slot, value)
+        except FormatError as exc:
+            data["format_errors"][name] = format_error_html(f"{str(exc)[:1].upper()}{str(exc)[1:]}", raw)
+            continue
+        data["format_errors"].pop(name, None)
+        data["submitted_answers"][name] = value if isinstance(value, float) else to_json(value)
+        if note:
+            data["feedback"][f"{name}_shape"] = note
+
+
+def _submissions(data, view):
+    """What to grade, part by part, from ``submitted_answers`` after parsing."""
+    subs = {}
+    for slot in view.slots:
+        name = slot.name
+        if name in data["format_errors"]:
+            continue
+        sub = data["submitted_answers"].get(name)
+        if sub is None:
+            continue
+        if slot.kind == Kind.CHOICE:
+            keys = [o.get("key") for o in data["params"].get(name, [])] or _choice_keys(len(slot.choices))
+            if sub in keys and keys.index(sub) < len(slot.choices):
+                subs[name] = np.array([[float(slot.choices[keys.index(sub)].number)]])
+            continue
+        subs[name] = from_json(sub)
+    return subs
+
+
+def grade(data, type_id, options):
+    """The kinegrade grader on every part; PrairieLearn's weighted total."""
+    inst = instance_of(data, type_id, options)
+    result = grade_instance(inst, _submissions(data, inst.student_view()))
+    notes = {}
+    for name in result.grades:
+        note = data["feedback"].get(f"{name}_shape")
+        if note:
+            notes[name] = note
+    result.to_pl(data, escape)
+    for name, note in notes.items():
+        data["partial_scores"][name]["feedback"] += " " + escape(note)
+        for shown in data["feedback"]["parts"]:
+            if shown["name"] == name:
+                shown["text"] = data["partial_scores"][name]["feedback"]
+
+
+def test(data, type_id, options):
+    """Submissions for PrairieLearn's question tester, with exactly the results ``grade`` will write."""
+    inst = instance_of(data, type_id, options)
+    view = inst.student_view()
+    kind = data["test_type"]
+    if kind not in ("correct", "incorrect", "invalid"):
+        raise ValueError(f"test_type: expected correct, incorrect or invalid; got {kind!r}")
+    data["partial_scores"].clear()
+    data["format_errors"].clear()
+    subs = {}
+    for slot in view.slots:
+        name, part = slot.name, inst.part(slot.name)
+        if kind == "invalid":
+            if slot.kind == Kind.CHOICE:
+                data["raw_submitted_answers"][name] = "0"
+                data["format_errors"][name] = "INVALID choice"
+            else:
+                data["raw_submitted_answers"][name] = "[1, 2"
+                data["format_errors"][name] = format_error_html("A bracket is not closed", "[1, 2")
+            continue
+        if slot.kind == Kind.CHOICE:
+            numbers = [c.number for c in slot.choices]
+            right = numbers.index(part.answer[0, 0])
+            pick = right if kind == "correct" else (right + 1) % len(numbers)
+            data["raw_submitted_answers"][name] = _choice_keys(len(numbers))[pick]
+            subs[name] = np.array([[float(numbers[pick])]])
+            continue
+        if kind == "correct":
+            value = part.answer
+        elif slot.kind.is_number:
+            value = part.answer + 10.0 + abs(part.answer)
+        else:
+            value = part.answer + 100.0
+        value = np.round(value) if slot.kind == Kind.COUNT else value
+        data["raw_submitted_answers"][name] = repr(float(value[0, 0])) if slot.kind.is_number and slot.kind != Kind.COUNT \
+            else (str(int(value[0, 0])) if slot.kind == Kind.COUNT else typed(value))
+        subs[name] = value
+    if kind == "invalid":
+        return
+    grade_instance(inst, subs).to_pl(data, escape)
+    data["feedback"].clear()
+
+
+def file(data, type_id, options):
+    """The variant's figure (``figure.svg``)."""
+    if data.get("filename") != "figure.svg":
+        return None
+    inst = instance_of(data, type_id, options)
+    return render_svg(inst.figure) if inst.figure is not None else None

@@ -1,0 +1,199 @@
+"""Inverse kinematics problems: Newton–Raphson, planar 2R/3R, spherical wrists, planar workspaces."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ... import reference as ref
+from .. import steps as rs
+from ..model import Figure, IKCheck, Kind, Mistake, Step, Tolerance, part
+from ..options import dh_given, pick_robot, robot_given
+from ..registry import Draft, IllPosed, Option, register
+from ..robots import ALIASES, named_robot, nice_degrees, nice_link_lengths, nice_theta, planar_2r, planar_3r, random_dh_robot, robot_from_dh
+from ..text import CONVENTION_NOTE, degrees, dh_text, home_text, num, robot_text, tex
+
+
+def ik_check(robot, T_target, position_only=False) -> IKCheck:
+    """What the grader needs to grade joint angles by forward kinematics."""
+    return IKCheck(robot.screws_space(), robot.M, T_target, tuple(robot.revolute()), position_only)
+
+
+@register("ik-numerical", "Newton–Raphson inverse kinematics", "inverse kinematics",
+          {"robot": Option("random", ("random", "general", "lecture-prpr", "lecture-ik-6r"), aliases=ALIASES),
+           "frame": Option("body", ("body", "space")), "n": Option(3, (2, 3, 4, 5, 6), kind=int), "joints": Option("", kind=str)})
+def ik_numerical(rng, robot, frame, n, joints):
+    """Newton–Raphson IK from a given θ⁰ (IKinBody/IKinSpace), and its first iterate by hand."""
+    rb, hand = pick_robot(rng, robot, joints, n)
+    S, B, M = rb.screws_space(), rb.screws_body(), rb.M
+    true = nice_theta(rng, rb, hand)
+    T_shown = np.round(ref.fk_space(S, M, true), 4) + 0.0
+    T = ref.project_to_se3(T_shown)
+    theta0 = np.round(true + rng.uniform(-0.3, 0.3, rb.n), 1) + 0.0
+    solve = ref.ik_body(B, M, T, theta0, 1e-3, 1e-3) if frame == "body" else ref.ik_space(S, M, T, theta0, 1e-3, 1e-3)
+    if not solve.success or solve.iterations < 2:
+        raise IllPosed("Newton–Raphson does not converge from θ⁰ in 20 iterations (or needs no work)")
+    theta1 = solve.history[1].theta
+    other = ref.ik_space(S, M, T, theta0, 1e-3, 1e-3, 1) if frame == "body" else ref.ik_body(B, M, T, theta0, 1e-3, 1e-3, 1)
+    step = theta1 - theta0
+    m1 = [Mistake("sign-flipped", (theta0 - step).reshape(-1, 1), "The update is θ¹ = θ⁰ + J†V, with V the twist that moves the tool toward T_sd.")]
+    if np.abs(other.theta - theta1).max() > 1e-2:
+        m1.append(Mistake("space-body-swapped", other.theta.reshape(-1, 1)))
+    J = "J_b" if frame == "body" else "J_s"
+    V = "\\mathcal V_b" if frame == "body" else "\\mathcal V_s"
+    statement = (f"For the robot in the figure:\n\n{robot_text(rb)}\n\n{home_text(rb)}\n\nThe desired pose is $T_{{sd}} = {tex(T_shown)}$. "
+                 f"Newton–Raphson in the {frame} frame (as `IKin{frame.capitalize()}`) starts from $\\theta^0 = {tex(theta0)}$ with "
+                 f"$\\epsilon_\\omega = \\epsilon_v = 10^{{-3}}$.\n\n(a) Compute the first iterate $\\theta^1 = \\theta^0 + {J}^\\dagger(\\theta^0)\\,{V}$.\n\n"
+                 f"(b) Give the joint angles the method converges to.\n\n{CONVENTION_NOTE}")
+    parts = [part("theta1", "(a) $\\theta^1$", Kind.VECTOR, theta1, m1, tolerance=Tolerance("relabs", 1e-2, 1e-2)),
+             part("theta", "(b) the converged $\\theta$", Kind.JOINT_ANGLES, solve.theta, [Mistake("degrees", np.degrees(solve.theta).reshape(-1, 1))]
+                  if np.abs(solve.theta).max() > 0.1 else [], check=ik_check(rb, T))]
+    given = robot_given(rb, screws=("S", "B")) | {"T_sd": T_shown, "theta0": theta0, "eomg": 1e-3, "ev": 1e-3}
+    return Draft(given, statement, parts, rs.ik_steps(solve), Figure(rb.to_dict()))
+
+
+def _count_and_set(sols, n, check, count_prompt="How many solutions are there?"):
+    parts = [part("count", count_prompt, Kind.COUNT, [[float(len(sols))]])]
+    if sols:
+        A = np.array(sols).T.reshape(n, -1)
+        parts.append(part("solutions", "All solutions, one column each (any order)", Kind.JOINT_ANGLE_SET, A, check=check))
+    return parts
+
+
+@register("ik-planar-2r", "Both IK branches of a planar 2R arm", "inverse kinematics",
+          {"case": Option("any", ("two", "one", "none", "any"))})
+def ik_planar_2r(rng, case):
+    """Both elbow branches; targets with 0, 1 or 2 solutions."""
+    l = nice_link_lengths(rng, 2)
+    rb = planar_2r(*l)
+    if case == "any":
+        case = ("two", "two", "one", "none")[rng.integers(4)]
+    if case == "two":
+        q = np.radians(rng.integers(-11, 12, 2) * 15.0)
+        if abs(np.sin(q[1])) < 0.2:
+            raise IllPosed("too close to the boundary")
+        x, y = np.round(ref.fk_dh(rb.chain, q)[:2, 3], 3)
+    elif case == "one":
+        ang = np.radians(rng.integers(-11, 12) * 15.0)
+        r = l[0] + l[1] if rng.random() < 0.7 or l[0] == l[1] else abs(l[0] - l[1])
+        x, y = r * np.cos(ang), r * np.sin(ang)
+        if abs(np.round(x, 3) - x) > 1e-12 or abs(np.round(y, 3) - y) > 1e-12:
+            raise IllPosed("boundary point not exact at 3 decimals")
+    else:
+        ang = np.radians(rng.integers(-11, 12) * 15.0)
+        r = float(np.round(l[0] + l[1] + rng.choice([0.25, 0.5, 1.0]), 2))
+        x, y = np.round(r * np.cos(ang), 3), np.round(r * np.sin(ang), 3)
+    x, y = float(x) + 0.0, float(y) + 0.0
+    sols = ref.ik_planar_2r(l[0], l[1], x, y)
+    expected = {"two": 2, "one": 1, "none": 0}[case]
+    if len(sols) != expected:
+        raise IllPosed("rounding moved the target across the boundary")
+    T = np.eye(4)
+    T[:2, 3] = [x, y]
+    statement = (f"A planar 2R arm has link lengths $l_1 = {num(l[0])}$, $l_2 = {num(l[1])}$. Its tip must reach $(x, y) = ({num(x, 3)}, {num(y, 3)})$. "
+                 f"How many solutions $(\\theta_1, \\theta_2)$ are there, and what are they (radians)?")
+    steps = [Step("Law of cosines", r"c_2 = \frac{x^2 + y^2 - l_1^2 - l_2^2}{2 l_1 l_2} = %s" % num((x * x + y * y - l[0] ** 2 - l[1] ** 2) / (2 * l[0] * l[1])))]
+    steps += rs.ik_branch_steps(sols)
+    return Draft({"link_lengths": list(l), "target": [x, y]}, statement, _count_and_set(sols, 2, ik_check(rb, T, position_only=True)),
+                 steps, Figure(rb.to_dict()))
+
+
+@register("ik-planar-3r", "Analytic IK of a planar 3R arm", "inverse kinematics", {})
+def ik_planar_3r(rng):
+    """(θ1, θ2, θ3) for a tool pose (x, y, φ): wrist point, then 2R, then θ3 = φ − θ1 − θ2."""
+    l = nice_link_lengths(rng, 3)
+    rb = planar_3r(*l)
+    q = np.radians(rng.integers(-11, 12, 3) * 15.0)
+    if abs(np.sin(q[1])) < 0.2:
+        raise IllPosed("near the boundary")
+    Tq = ref.fk_dh(rb.chain, q)
+    x, y = (float(v) + 0.0 for v in np.round(Tq[:2, 3], 3))
+    phi = float(np.arctan2(Tq[1, 0], Tq[0, 0]))
+    sols = ref.ik_planar_3r(*l, x, y, phi)
+    if len(sols) != 2:
+        raise IllPosed("rounding changed the branch count")
+    T = np.eye(4)
+    T[:3, :3] = ref.exp_rotation([0, 0, 1], phi)
+    T[:2, 3] = [x, y]
+    statement = (f"A planar 3R arm has link lengths ${', '.join(num(v) for v in l)}$. Find every $(\\theta_1, \\theta_2, \\theta_3)$ that puts its tool at "
+                 f"$(x, y) = ({num(x, 3)}, {num(y, 3)})$ with orientation $\\phi = \\theta_1 + \\theta_2 + \\theta_3 = {degrees(phi)}$.")
+    steps = [Step("Wrist point", r"(x_w, y_w) = (x - l_3\cos\phi,\ y - l_3\sin\phi) = (%s, %s)" % (num(x - l[2] * np.cos(phi)), num(y - l[2] * np.sin(phi))))]
+    steps += rs.ik_branch_steps(sols)
+    return Draft({"link_lengths": list(l), "target": [x, y, phi]}, statement, _count_and_set(sols, 3, ik_check(rb, T)), steps,
+                 Figure(rb.to_dict()))
+
+
+@register("ik-spherical-wrist", "All IK solutions of a 6R arm with a spherical wrist", "inverse kinematics",
+          {"robot": Option("puma-560", ("puma-560", "random")), "convention": Option("modified", ("standard", "modified"))})
+def ik_spherical_wrist(rng, robot, convention):
+    """Kinematic decoupling / Pieper: the wrist centre gives θ1..θ3, then two wrist solutions each (up to 8)."""
+    if robot == "puma-560":
+        rb = named_robot("puma-560")
+    else:
+        rb = random_dh_robot(rng, "RRRRRR", 6, convention, hand=True)
+        dh = rb.dh.copy()
+        h = np.pi / 2
+        if convention == "modified":
+            dh[4, 0] = dh[5, 0] = dh[4, 2] = 0.0
+            dh[4, 1], dh[5, 1] = h, -h
+        else:
+            dh[3, 0] = dh[4, 0] = dh[4, 2] = 0.0
+            dh[3, 1], dh[4, 1] = -h, h
+        if abs(np.sin(dh[1, 1])) < 1e-9 and abs(np.sin(dh[2, 1])) < 1e-9:
+            raise IllPosed("three parallel axes")
+        rb = robot_from_dh("6R arm with a spherical wrist", ref.DHChain(dh, "RRRRRR", convention))
+    q = nice_degrees(rng, 6)
+    T_shown = np.round(ref.fk_dh(rb.chain, q), 4) + 0.0
+    T = ref.project_to_se3(T_shown)
+    try:
+        sols = ref.ik_spherical_wrist(rb.chain, T)
+    except ValueError as exc:
+        raise IllPosed(str(exc)) from None
+    if len(sols) < 2 or any(abs(np.sin(s[4])) < 0.05 for s in sols):
+        raise IllPosed("near a wrist singularity or too few branches")
+    statement = (f"The {rb.name} has the {rb.convention} DH table\n\n{dh_text(rb.chain)}\n\n"
+                 f"Find all joint vectors $q$ with ${{}}^0T_6(q) = {tex(T_shown)}$ (radians), by kinematic decoupling: the wrist centre "
+                 f"fixes $q_1, q_2, q_3$, then ${{}}^3R_6 = ({{}}^0R_3)^T R$ gives two wrist solutions each.")
+    steps = rs.ik_branch_steps(sols)
+    return Draft(dh_given(rb) | {"T_sd": T_shown}, statement, _count_and_set(sols, 6, ik_check(rb, T)), steps, Figure(rb.to_dict()))
+
+
+@register("workspace-planar", "Reachable and dexterous workspace of planar arms", "inverse kinematics",
+          {"robot": Option("planar-2r", ("planar-2r", "planar-3r"))})
+def workspace_planar(rng, robot):
+    """Reachable and dexterous workspace radii; the number of IK solutions at a point."""
+    if robot == "planar-2r":
+        l = nice_link_lengths(rng, 2)
+        rb = planar_2r(*l)
+        r_max, r_min = l[0] + l[1], abs(l[0] - l[1])
+        r = float(np.round(rng.uniform(0, r_max + 0.5), 2))
+        if min(abs(r - r_max), abs(r - r_min)) < 0.05:
+            raise IllPosed("point too close to a boundary")
+        count = 0 if (r > r_max or r < r_min) else 2
+        statement = (f"A planar 2R arm has $l_1 = {num(l[0])}$, $l_2 = {num(l[1])}$. (a) What is the outer radius of its reachable workspace? "
+                     f"(b) Its inner radius? (c) How many IK solutions are there for a tip position at distance {num(r)} from the base?")
+        parts = [part("r_max", "(a) outer radius", Kind.SCALAR, [[r_max]]), part("r_min", "(b) inner radius", Kind.SCALAR, [[r_min]]),
+                 part("count", "(c) number of solutions", Kind.COUNT, [[float(count)]])]
+        if r_min == 0:
+            raise IllPosed("equal links: no hole, the inner radius is 0")
+        steps = [Step("Reach", r"r_{max} = l_1 + l_2 = %s,\ r_{min} = |l_1 - l_2| = %s" % (num(r_max), num(r_min)))]
+    else:
+        l1, l2 = nice_link_lengths(rng, 2)
+        l3 = float(rng.choice([0.25, 0.5]))
+        if l3 >= min(l1, l2) or l1 == l2:
+            raise IllPosed("no dexterous workspace, or no hole")
+        rb = planar_3r(l1, l2, l3)
+        r_max = l1 + l2 + l3
+        r_min = max(0.0, max(l1, l2, l3) - (l1 + l2 + l3 - max(l1, l2, l3)))
+        d_max, d_min = l1 + l2 - l3, abs(l1 - l2) + l3
+        statement = (f"A planar 3R arm has $l_1 = {num(l1)}$, $l_2 = {num(l2)}$, $l_3 = {num(l3)}$. Its reachable workspace is an annulus "
+                     f"(a) of outer radius $r_{{max}}$ and (b) inner radius $r_{{min}}$; its dexterous workspace (every orientation $\\phi$ "
+                     f"possible) is the annulus (c) $r \\le d_{{max}}$, (d) $r \\ge d_{{min}}$. Find the four radii.")
+        parts = [part("r_max", "(a) $r_{max}$", Kind.SCALAR, [[r_max]]), part("r_min", "(b) $r_{min}$", Kind.SCALAR, [[r_min]]),
+                 part("d_max", "(c) $d_{max}$", Kind.SCALAR, [[d_max]]), part("d_min", "(d) $d_{min}$", Kind.SCALAR, [[d_min]])]
+        if r_min == 0:
+            raise IllPosed("no hole")
+        steps = [Step("Reachable", r"r_{max} = l_1 + l_2 + l_3,\ r_{min} = \max(0, l_{max} - (\textstyle\sum l - l_{max}))"),
+                 Step("Dexterous: the wrist circle of radius l3 must fit in the 2R annulus",
+                         r"d_{max} = l_1 + l_2 - l_3 = %s,\ d_{min} = |l_1 - l_2| + l_3 = %s" % (num(d_max), num(d_min)))]
+    given = {"link_lengths": list(l) if robot == "planar-2r" else [l1, l2, l3]} | ({"r": r} if robot == "planar-2r" else {})
+    return Draft(given, statement, parts, steps, Figure(rb.to_dict()))

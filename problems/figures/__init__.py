@@ -1,0 +1,311 @@
+"""Figures: one scene of a robot, drawn by two back ends (SVG here, matplotlib in :mod:`.mpl`).
+
+:func:`scene` turns a :class:`~kinegrade.problems.model.Figure` (a robot at home or at
+given joint values, and an optional tip force) into a :class:`Scene`: lines, arrows,
+markers and labels already projected onto a canvas of ``WIDTH`` × ``HEIGHT`` pixels, with
+every label placed where it collides least with the others. :func:`svg` (numpy only, so
+exported PrairieLearn questions can draw their variants) and
+:func:`kinegrade.problems.figures.mpl.render` (PNG and PDF for notebooks and exams) only
+paint what the scene holds, so every output shows the same picture.
+
+Revolute joints are short cylinders on their dashed axes (circles seen from above for
+planar arms), prismatic joints boxes with a double arrow along the sliding direction;
+links join the joints in order from {s} to {b}; a key lists each joint's axis and point.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from html import escape
+from math import cos, radians, sin
+
+import numpy as np
+
+from ... import reference as ref
+from ..model import Figure
+
+WIDTH, HEIGHT = 560, 500
+AXIS_COLOURS = ("#d62728", "#2ca02c", "#1f77b4")  # x red, y green, z blue
+LINK, REVOLUTE, PRISMATIC, FORCE = "#777777", "#ff7f0e", "#9467bd", "#000000"
+TITLE_SIZE, LABEL_SIZE, KEY_SIZE = 15, 14, 12.5
+KEY_LINE = 16
+
+
+@dataclass(frozen=True)
+class Line:
+    points: tuple  # ((x, y), ...) in canvas pixels, y down
+    colour: str
+    width: float
+    dashed: bool = False
+    cap: str = "round"
+
+
+@dataclass(frozen=True)
+class Arrow:
+    start: tuple
+    end: tuple
+    colour: str
+    width: float
+
+
+@dataclass(frozen=True)
+class Marker:
+    at: tuple
+    shape: str  # "circle" or "square"
+    size: float
+    fill: str
+    edge: str = "#000000"
+
+
+@dataclass(frozen=True)
+class Label:
+    at: tuple  # the left end of the text baseline
+    text: str
+    colour: str = "#000000"
+    size: float = LABEL_SIZE
+    sub: str = ""  # a subscript after the text (x_s)
+    bold: bool = False
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A picture in canvas pixels: drawn in order, then the labels, the title and the key."""
+
+    title: str
+    items: tuple
+    labels: tuple
+    key: tuple = field(default=())
+    width: int = WIDTH
+    height: int = HEIGHT
+
+
+def _fmt(v):
+    return "(" + ", ".join(f"{x:g}" for x in np.round(np.asarray(v, float), 3) + 0.0) + ")"
+
+
+def geometry(robot: dict, q=None):
+    """Joint kinds, locations and axes, the chain of points and the tool pose, at ``q`` (home when None)."""
+    kinds = [j["type"] for j in robot["joints"]]
+    n = len(kinds)
+    q = np.zeros(n) if q is None else np.asarray(q, dtype=float)
+    if robot.get("dh") is not None:
+        chain = ref.DHChain(robot["dh"], "".join(kinds), robot["convention"], robot.get("tool"))
+        frames = ref.frames_dh(chain, q)
+        link_frames = frames[:n + 1]
+        locs, axes = [], []
+        for i in range(n):
+            F = link_frames[i] if chain.convention == "standard" else link_frames[i + 1]
+            locs.append(F[:3, 3])
+            axes.append(F[:3, 2])
+        points = [f[:3, 3] for f in frames]
+        T = frames[-1]
+    else:
+        M = np.array(robot["M"], float)
+        T_prev = np.eye(4)
+        locs, axes = [], []
+        screws = []
+        for j, t in zip(robot["joints"], q):
+            a = np.array(j["axis"], float)
+            a = a / np.linalg.norm(a)
+            p = np.array(j.get("point", (0, 0, 0)), float)
+            S = ref.prismatic_screw(a) if j["type"] == "P" else ref.revolute_screw(a, p, j.get("pitch", 0.0))
+            axes.append(T_prev[:3, :3] @ a)
+            locs.append(T_prev[:3, :3] @ p + T_prev[:3, 3] if j["type"] == "R" else None)
+            screws.append(S)
+            T_prev = T_prev @ ref.exp_twist(S, t)
+        T = T_prev @ M
+        filled, prev = [], np.zeros(3)
+        for k, loc in enumerate(locs):
+            if loc is None:  # a slider sits between its neighbours
+                nxt = next((l for l in locs[k + 1:] if l is not None), T[:3, 3])
+                loc = (prev + nxt) / 2
+            filled.append(loc)
+            prev = loc
+        locs = filled
+        points = [np.zeros(3)] + locs + [T[:3, 3]]
+    return kinds, [np.asarray(l, float) for l in locs], [np.asarray(a, float) for a in axes], points, T
+
+
+def is_planar(kinds, locs, axes, T) -> bool:
+    """All joints revolute about z, in the plane z = 0, tool in that plane: drawn from above."""
+    return (all(abs(abs(a[2]) - 1) < 1e-9 for a in axes) and all(abs(l[2]) < 1e-9 for l in locs)
+            and abs(T[2, 3]) < 1e-9 and all(k == "R" for k in kinds))
+
+
+def _projector(planar):
+    if planar:
+        return lambda p: np.array([p[0], p[1]])
+    az, el = radians(-58.0), radians(22.0)
+    u = np.array([-sin(az), cos(az), 0.0])
+    v = np.array([-cos(az) * sin(el), -sin(az) * sin(el), cos(el)])
+    return lambda p: np.array([u @ p, v @ p])
+
+
+def _text_box(label: Label):
+    w = 0.58 * label.size * (len(label.text) + 0.75 * len(label.sub))
+    x, y = label.at
+    return (x, y - 0.8 * label.size, x + w, y + 0.25 * label.size)
+
+
+def _overlap(a, b) -> float:
+    w = min(a[2], b[2]) - max(a[0], b[0])
+    h = min(a[3], b[3]) - max(a[1], b[1])
+    return w * h if w > 0 and h > 0 else 0.0
+
+
+def _place(labels, obstacles, width, height):
+    """Each label at the candidate offset around its anchor that overlaps least with what is placed."""
+    placed, boxes = [], list(obstacles)
+    for anchor, text, colour, sub, bold, size in labels:
+        best = None
+        for dx, dy in ((8, -8), (8, 16), (-8, -8), (-8, 16), (12, 5), (-12, 5), (0, -14), (0, 22),
+                       (18, -18), (-18, -18), (18, 26), (-18, 26)):
+            lab = Label((0, 0), text, colour, size, sub, bold)
+            x0, _, x1, _ = _text_box(lab)
+            x = anchor[0] + dx if dx >= 0 else anchor[0] + dx - (x1 - x0)
+            if dx == 0:
+                x = anchor[0] - (x1 - x0) / 2
+            lab = Label((x, anchor[1] + dy), text, colour, size, sub, bold)
+            box = _text_box(lab)
+            outside = max(0.0, -box[0]) + max(0.0, box[2] - width) + max(0.0, -box[1]) + max(0.0, box[3] - height)
+            cost = sum(_overlap(box, b) for b in boxes) + 50.0 * outside
+            if best is None or cost < best[0] - 1e-9:
+                best = (cost, lab, box)
+            if cost == 0:
+                break
+        placed.append(best[1])
+        boxes.append(best[2])
+    return placed
+
+
+def scene(figure: Figure) -> Scene:
+    """The picture of ``figure``: its robot at ``figure.q`` (home when None), in canvas pixels.
+
+    Examples
+    --------
+    >>> from kinegrade.problems.robots import lecture_prpr
+    >>> s = scene(Figure(lecture_prpr().to_dict()))
+    >>> s.title, [l.text for l in s.labels if l.text.startswith("J")]
+    ('PRPR robot at home', ['J1', 'J2', 'J3', 'J4'])
+    """
+    robot = figure.robot
+    kinds, locs, axes, points, T = geometry(robot, figure.q)
+    planar = is_planar(kinds, locs, axes, T)
+    proj = _projector(planar)
+    pts = np.array(points + locs)
+    span = max(1.0, float(np.ptp(pts, axis=0).max()))
+    L = 0.22 * span
+    key = []
+    for i, (k, loc, a) in enumerate(zip(kinds, locs, axes)):
+        key.append(f"J{i + 1}: revolute, axis {_fmt(a)} through {_fmt(loc)}" if k == "R" else f"J{i + 1}: prismatic, along {_fmt(a)}")
+    where = "home" if figure.q is None else "at the given joint values"
+    key.append(f"{{b}} at {_fmt(T[:3, 3])} ({where})")
+    frames = [("s", np.zeros(3), np.eye(3)), ("b", T[:3, 3], T[:3, :3])]
+    force = None
+    if figure.force is not None:
+        f = np.zeros(3)
+        f[:len(figure.force)] = figure.force
+        f_base = T[:3, :3] @ f if figure.force_frame == "tip" else f
+        force = (T[:3, 3], f_base / max(np.linalg.norm(f_base), 1e-12) * 1.1 * L)
+    # fit everything drawn into the canvas
+    probe = [proj(p) for p in pts] + [proj(o + 1.3 * R[:, k] * L) for _, o, R in frames for k in range(3)]
+    probe += [proj(l + s * 0.7 * L * a) for l, a in zip(locs, axes) for s in (-1, 1)]
+    if force is not None:
+        probe.append(proj(force[0] + 1.3 * force[1]))
+    P = np.array(probe)
+    lo, hi = P.min(0), P.max(0)
+    top, bottom = 34, KEY_LINE * len(key) + 14
+    plot_w, plot_h = WIDTH - 70, HEIGHT - top - bottom - 30
+    scale = min(plot_w / max(hi[0] - lo[0], 1e-9), plot_h / max(hi[1] - lo[1], 1e-9))
+    off = np.array([(WIDTH - scale * (hi[0] - lo[0])) / 2, top + 15 + (plot_h - scale * (hi[1] - lo[1])) / 2])
+
+    def xy(p):
+        q2 = proj(p)
+        return (round(float(off[0] + scale * (q2[0] - lo[0])), 1), round(float(off[1] + scale * (hi[1] - q2[1])), 1))
+
+    items, obstacles, labels = [], [], []
+    items.append(Line(tuple(xy(p) for p in points), LINK, 6.0))
+    for i, (k, loc, a) in enumerate(zip(kinds, locs, axes)):
+        c = xy(loc)
+        if k == "R":
+            items.append(Line((xy(loc - 0.7 * L * a), xy(loc + 0.7 * L * a)), "#000000", 1.0, dashed=True))
+            if planar:
+                items.append(Marker(c, "circle", 9.0, "#ffffff"))
+            else:
+                items.append(Line((xy(loc - 0.18 * L * a), xy(loc + 0.18 * L * a)), REVOLUTE, 13.0, cap="butt"))
+        else:
+            items.append(Marker(c, "square", 8.0, PRISMATIC))
+            for s in (-1, 1):
+                items.append(Arrow(c, xy(loc + s * 0.6 * L * a), PRISMATIC, 2.0))
+        obstacles.append((c[0] - 9, c[1] - 9, c[0] + 9, c[1] + 9))
+        labels.append((c, f"J{i + 1}", "#000000", "", True, LABEL_SIZE))
+    for name, origin, R in frames:
+        o = xy(origin)
+        for k in range(2 if planar else 3):
+            e = xy(origin + R[:, k] * L)
+            items.append(Arrow(o, e, AXIS_COLOURS[k], 2.5))
+            labels.append((e, "xyz"[k], AXIS_COLOURS[k], name, False, LABEL_SIZE))
+    if force is not None:
+        start = xy(force[0])
+        end = xy(force[0] + force[1])
+        items.append(Arrow(start, end, FORCE, 3.0))
+        labels.append((end, "F", FORCE, "", True, LABEL_SIZE))
+    title = f"{robot.get('name', 'robot')} {'at home' if figure.q is None else 'at the given joint values'}"
+    return Scene(title, tuple(items), tuple(_place(labels, obstacles, WIDTH, HEIGHT - bottom)), tuple(key))
+
+
+# --- SVG back end (numpy only) ---------------------------------------------------------------
+
+def svg(sc: Scene) -> str:
+    """The scene as standalone SVG text (no external resources, the same text for the same scene).
+
+    Examples
+    --------
+    >>> from kinegrade.problems.robots import lecture_prpr
+    >>> text = svg(scene(Figure(lecture_prpr().to_dict())))
+    >>> text.startswith("<svg") and "J4" in text and "<script" not in text
+    True
+    """
+    W, H = sc.width, sc.height
+    colours = sorted({i.colour for i in sc.items if isinstance(i, Arrow)})
+    marker_id = {c: f"a{k}" for k, c in enumerate(colours)}
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" '
+           'font-family="Helvetica, Arial, sans-serif" role="img">',
+           f"<title>{escape(sc.title)}</title>",
+           "<defs>" + "".join(
+               f'<marker id="{marker_id[c]}" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="4.5" markerHeight="4.5" '
+               f'orient="auto-start-reverse"><path d="M0,0 L10,5 L0,10 z" fill="{c}"/></marker>' for c in colours) + "</defs>",
+           f'<rect width="{W}" height="{H}" fill="white"/>',
+           f'<text x="{W / 2}" y="22" text-anchor="middle" font-size="{TITLE_SIZE}">{escape(sc.title)}</text>']
+    for it in sc.items:
+        if isinstance(it, Line):
+            pts = " ".join(f"{x:.1f},{y:.1f}" for x, y in it.points)
+            dash = ' stroke-dasharray="5,4"' if it.dashed else ""
+            out.append(f'<polyline points="{pts}" fill="none" stroke="{it.colour}" stroke-width="{it.width:g}" '
+                       f'stroke-linecap="{it.cap}" stroke-linejoin="round"{dash}/>')
+        elif isinstance(it, Arrow):
+            (x1, y1), (x2, y2) = it.start, it.end
+            out.append(f'<line x1="{x1:.1f}" y1="{y1:.1f}" x2="{x2:.1f}" y2="{y2:.1f}" stroke="{it.colour}" '
+                       f'stroke-width="{it.width:g}" marker-end="url(#{marker_id[it.colour]})"/>')
+        elif isinstance(it, Marker):
+            x, y = it.at
+            if it.shape == "circle":
+                out.append(f'<circle cx="{x:.1f}" cy="{y:.1f}" r="{it.size:g}" fill="{it.fill}" stroke="{it.edge}" stroke-width="2"/>')
+            else:
+                out.append(f'<rect x="{x - it.size:.1f}" y="{y - it.size:.1f}" width="{2 * it.size:g}" height="{2 * it.size:g}" '
+                           f'fill="{it.fill}" stroke="{it.edge}"/>')
+    for lab in sc.labels:
+        x, y = lab.at
+        weight = ' font-weight="bold"' if lab.bold else ""
+        sub = (f'<tspan baseline-shift="sub" font-size="{0.7 * lab.size:.1f}">{escape(lab.sub)}</tspan>' if lab.sub else "")
+        out.append(f'<text x="{x:.1f}" y="{y:.1f}" font-size="{lab.size:g}" fill="{lab.colour}"{weight}>{escape(lab.text)}{sub}</text>')
+    for j, line in enumerate(sc.key):
+        y = H - 10 - KEY_LINE * (len(sc.key) - 1 - j)
+        out.append(f'<text x="10" y="{y}" font-size="{KEY_SIZE:g}" font-family="DejaVu Sans Mono, monospace">{escape(line)}</text>')
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
+
+
+def render_svg(figure: Figure) -> str:
+    """:func:`svg` of :func:`scene`."""
+    return svg(scene(figure))

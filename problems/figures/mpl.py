@@ -1,0 +1,68 @@
+"""The matplotlib back end of :mod:`kinegrade.problems.figures`: PNG (notebooks, problem sets) and PDF (exams).
+
+It paints a :class:`~kinegrade.problems.figures.Scene` in its canvas pixels, so the
+picture is the one the SVG back end draws. Output bytes are reproducible (no dates,
+no producer strings).
+"""
+
+from __future__ import annotations
+
+import io
+
+from . import KEY_LINE, KEY_SIZE, TITLE_SIZE, Arrow, Line, Marker, Scene, scene
+
+PT = 0.72  # points per canvas pixel (the figure is drawn at 100 pixels per inch)
+
+
+def render(figure_or_scene, fmt="png") -> bytes:
+    """The picture as ``"png"``, ``"pdf"`` or ``"svg"`` bytes.
+
+    Examples
+    --------
+    >>> from kinegrade.problems.model import Figure
+    >>> from kinegrade.problems.robots import lecture_rrp
+    >>> render(Figure(lecture_rrp().to_dict()), "png")[:4]
+    b'\\x89PNG'
+    """
+    import matplotlib
+
+    matplotlib.rcParams["svg.hashsalt"] = "kinegrade"
+    from matplotlib.figure import Figure as MplFigure
+
+    sc = figure_or_scene if isinstance(figure_or_scene, Scene) else scene(figure_or_scene)
+    W, H = sc.width, sc.height
+    fig = MplFigure(figsize=(W / 100, H / 100), dpi=100)
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.set_xlim(0, W)
+    ax.set_ylim(H, 0)
+    ax.axis("off")
+    for it in sc.items:
+        if isinstance(it, Line):
+            xs, ys = zip(*it.points)
+            ax.plot(xs, ys, color=it.colour, lw=it.width * PT, ls=(0, (5, 4)) if it.dashed else "-",
+                    solid_capstyle="round" if it.cap == "round" else "butt", solid_joinstyle="round")
+        elif isinstance(it, Arrow):
+            ax.annotate("", xy=it.end, xytext=it.start, arrowprops=dict(
+                arrowstyle="-|>", color=it.colour, lw=it.width * PT, shrinkA=0, shrinkB=0, mutation_scale=12))
+        elif isinstance(it, Marker):
+            ax.plot([it.at[0]], [it.at[1]], "o" if it.shape == "circle" else "s", ms=2 * it.size * PT,
+                    mfc=it.fill, mec=it.edge, mew=1.5)
+    with matplotlib.rc_context({"mathtext.default": "regular"}):
+        for lab in sc.labels:
+            text = lab.text + (f"$_{{{lab.sub}}}$" if lab.sub else "")
+            ax.text(lab.at[0], lab.at[1], text, color=lab.colour, fontsize=lab.size * PT,
+                    weight="bold" if lab.bold else "normal", va="baseline", ha="left")
+        ax.text(W / 2, 22, sc.title, fontsize=TITLE_SIZE * PT, ha="center", va="baseline")
+    for j, line in enumerate(sc.key):
+        y = H - 10 - KEY_LINE * (len(sc.key) - 1 - j)
+        ax.text(10, y, line, fontsize=KEY_SIZE * PT, family="monospace", va="baseline", ha="left")
+    buf = io.BytesIO()
+    if fmt == "png":
+        fig.savefig(buf, format="png", dpi=150, metadata={"Software": None})
+    elif fmt == "pdf":
+        fig.savefig(buf, format="pdf", metadata={"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None})
+    elif fmt == "svg":
+        fig.savefig(buf, format="svg", metadata={"Date": None})
+    else:
+        raise ValueError(f"fmt: expected 'png', 'pdf' or 'svg'; got {fmt!r}")
+    return buf.getvalue()
