@@ -11,7 +11,7 @@ ten), so what the student reads is exactly what the key was computed from.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 from itertools import permutations, product
 
 import numpy as np
@@ -459,6 +459,7 @@ NAMED = {
 ALIASES = {"seed-rrp": "lecture-rrp", "seed-prpr": "lecture-prpr", "seed-ik-workspace": "lecture-ik-6r"}
 
 
+@lru_cache(maxsize=None)
 def named_robot(name: str) -> Robot:
     """One of :data:`NAMED`.
 

@@ -7,8 +7,8 @@ Jacobian is ``[v; ω]`` at the tool origin in base axes (RVC ``jacob0``).
 """
 
 from .analytic_ik import ik_planar_2r, ik_planar_3r, ik_spherical_wrist
-from .chain import DHChain
 from .dh import (
+    DHChain,
     dh_from_degrees,
     dh_to_poe,
     fk_dh,

@@ -12,9 +12,8 @@ from math import atan2, cos, pi, sin, sqrt
 import numpy as np
 
 from ._checks import as_positive, as_scalar, as_transform
-from .chain import DHChain
-from .dh import as_chain, fk_dh
-from .se3 import rot_x as _rx, rot_z as _rz, trans_x as _tx, trans_z as _tz, wrap_angle
+from .dh import DHChain, as_chain, fk_dh
+from .se3 import _rot_x as _rx, _rot_z as _rz, _trans_x as _tx, _trans_z as _tz, wrap_angle
 
 __all__ = ["ik_planar_2r", "ik_planar_3r", "ik_spherical_wrist", "wrap_angle"]
 

@@ -9,6 +9,8 @@ PrairieLearn are reshaped to columns by the problem layer.
 
 from __future__ import annotations
 
+from math import cos, sin
+
 import numpy as np
 
 from . import _kernels as K
@@ -463,6 +465,24 @@ def project_to_se3(T) -> np.ndarray:
     return out + 0.0
 
 
+def _rot_x(a):
+    c, s = cos(a), sin(a)
+    return np.array([[1.0, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
+
+
+def _rot_z(a):
+    c, s = cos(a), sin(a)
+    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1.0, 0], [0, 0, 0, 1.0]])
+
+
+def _trans_x(d):
+    return np.array([[1.0, 0, 0, d], [0, 1.0, 0, 0], [0, 0, 1.0, 0], [0, 0, 0, 1.0]])
+
+
+def _trans_z(d):
+    return np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0], [0, 0, 1.0, d], [0, 0, 0, 1.0]])
+
+
 def rot_x(angle) -> np.ndarray:
     """The 4×4 rotation about x by ``angle`` (radians).
 
@@ -472,8 +492,7 @@ def rot_x(angle) -> np.ndarray:
     array([[ 0., -1.],
            [ 1.,  0.]])
     """
-    c, s = np.cos(as_scalar("angle", angle)), np.sin(as_scalar("angle", angle))
-    return np.array([[1.0, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]]) + 0.0
+    return _rot_x(as_scalar("angle", angle)) + 0.0
 
 
 def rot_z(angle) -> np.ndarray:
@@ -485,8 +504,7 @@ def rot_z(angle) -> np.ndarray:
     array([[ 0., -1.],
            [ 1.,  0.]])
     """
-    c, s = np.cos(as_scalar("angle", angle)), np.sin(as_scalar("angle", angle))
-    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1.0, 0], [0, 0, 0, 1.0]]) + 0.0
+    return _rot_z(as_scalar("angle", angle)) + 0.0
 
 
 def trans_x(distance) -> np.ndarray:
@@ -497,9 +515,7 @@ def trans_x(distance) -> np.ndarray:
     >>> trans_x(2.0)[:3, 3]
     array([2., 0., 0.])
     """
-    T = np.eye(4)
-    T[0, 3] = as_scalar("distance", distance)
-    return T
+    return _trans_x(as_scalar("distance", distance))
 
 
 def trans_z(distance) -> np.ndarray:
@@ -510,9 +526,7 @@ def trans_z(distance) -> np.ndarray:
     >>> trans_z(2.0)[:3, 3]
     array([0., 0., 2.])
     """
-    T = np.eye(4)
-    T[2, 3] = as_scalar("distance", distance)
-    return T
+    return _trans_z(as_scalar("distance", distance))
 
 
 def wrap_angle(theta):

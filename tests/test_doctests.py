@@ -6,7 +6,7 @@ import importlib
 import numpy as np
 import pytest
 
-MODULES = [f"kinegrade.reference.{m}" for m in ("se3", "poe", "ik", "dh", "chain", "analytic_ik", "velocity", "statics")]
+MODULES = [f"kinegrade.reference.{m}" for m in ("se3", "poe", "ik", "dh", "analytic_ik", "velocity", "statics")]
 MODULES += [f"kinegrade.grader.{m}" for m in ("parse", "compare", "grading", "analytics")] + ["kinegrade.grader"]
 MODULES += [f"kinegrade.problems.{m}" for m in ("registry", "robots", "spec", "figures", "figures.mpl", "steps", "text", "model",
                                                  "mistakes")]

@@ -20,6 +20,8 @@ from kinegrade.notebooks.batch import grade_notebooks
 from kinegrade.notebooks.sandbox import detect_sandbox
 from kinegrade.problems.spec import spec_from_dict
 
+pytestmark = pytest.mark.xdist_group("sandbox")
+
 SPEC = spec_from_dict({"title": "Sandbox check", "secret": "notebook-test-secret", "problems": [
     {"type": "adjoint-twist", "points": 4}, {"type": "ik-planar-2r", "points": 2, "options": {"case": "two"}}]})
 ROSTER = ["right", "loop", "sigint", "memory", "forkbomb", "exit", "segfault", "output", "syntax", "missing",

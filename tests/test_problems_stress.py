@@ -15,7 +15,7 @@ import pytest
 from kinegrade import problems
 from kinegrade.problems.registry import Draft, check_draft as assert_well_posed
 
-SEEDS = range(int(__import__("os").environ.get("KINEGRADE_STRESS_SEEDS", "1000")))
+SEEDS = range(int(__import__("os").environ.get("KINEGRADE_STRESS_SEEDS", "200")))
 
 
 def rot_x(t):

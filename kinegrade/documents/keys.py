@@ -21,7 +21,7 @@ from ..templating import render
 from .exam import document_latex, key_problem
 from .problemset import instance_markdown
 
-SAMPLE = "sample"
+SAMPLE = "sample-student"
 MANIFEST = ".kinegrade-keys.json"
 
 

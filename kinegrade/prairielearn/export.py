@@ -35,7 +35,7 @@ COLOURS = ("blue3", "green3", "orange3", "purple3", "red3", "turquoise3", "yello
 #: Nothing here may import matplotlib, jinja2, nbformat or tomllib.
 RUNTIME = (
     "reference/__init__.py", "reference/_checks.py", "reference/_kernels.py", "reference/analytic_ik.py",
-    "reference/chain.py", "reference/dh.py", "reference/ik.py", "reference/poe.py", "reference/se3.py",
+    "reference/dh.py", "reference/ik.py", "reference/poe.py", "reference/se3.py",
     "reference/statics.py", "reference/velocity.py",
     "problems/__init__.py", "problems/model.py", "problems/registry.py", "problems/robots.py", "problems/options.py",
     "problems/text.py", "problems/steps.py", "problems/mistakes.py", "problems/figures/__init__.py",
