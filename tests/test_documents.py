@@ -4,12 +4,9 @@ import csv
 import re
 import shutil
 import subprocess
-from pathlib import Path
 
-import numpy as np
 import pytest
 
-from kinegrade import problems
 from kinegrade.cli import main
 from kinegrade.documents.exam import write_exam
 from kinegrade.documents.keys import write_keys

@@ -10,7 +10,6 @@ import time
 from pathlib import Path
 
 import nbformat
-import numpy as np
 import pytest
 
 from kinegrade.cli import main

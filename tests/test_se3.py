@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from helpers import random_rotation, random_transform
+from helpers import random_transform
 from kinegrade.reference import (
     adjoint,
     exp_rotation,

@@ -9,7 +9,6 @@ writes numbers, and for any matrix that equals an answer or its transpose.
 import json
 import re
 
-import nbformat
 import numpy as np
 import pytest
 
@@ -24,7 +23,7 @@ from kinegrade.prairielearn.worker import element_prepare, elements, render_must
 from kinegrade.problems.figures import render_svg
 from kinegrade.problems.model import Kind, StudentView
 from kinegrade.problems.spec import spec_from_dict
-from kinegrade.problems.text import num, row, tex
+from kinegrade.problems.text import row, tex
 from kinegrade.render.answers import python_literal, typed
 
 SEEDS = range(4)
