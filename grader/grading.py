@@ -10,7 +10,6 @@ so the feedback says what went wrong instead of guessing.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import pi
 
 import numpy as np
 

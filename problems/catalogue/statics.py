@@ -10,7 +10,7 @@ from ..model import Figure, Kind, Mistake, Step, part
 from ..options import dh_given, robot_given
 from ..registry import Draft, IllPosed, Option, register
 from ..robots import hand_robot, nice_degrees, nice_link_lengths, nice_theta, robot_from_dh
-from ..text import CONVENTION_NOTE, angles_text, degrees, dh_text, home_text, num, robot_text, tex
+from ..text import CONVENTION_NOTE, angles_text, dh_text, home_text, num, robot_text, tex
 
 
 def _craig_planar(l):
