@@ -186,9 +186,11 @@ def _cmd_export_prairielearn(args):
     print(f"{'created' if report.created_course else 'updated'} course {report.course}: {len(report.questions)} questions")
     for qid in report.questions:
         print(f"  questions/{qid}")
+    for qid in report.removed:
+        print(f"  removed questions/{qid} (no longer in the spec)")
+    print(f"assessment: {report.assessment.relative_to(report.course)}")
     if not report.created_course:
-        print(f"note: infoCourse.json was left as it was; these questions use the topics {list(report.topics)} "
-              f"and tags {list(report.tags)}")
+        print(f"note: infoCourse.json was kept; the topics {list(report.topics)} and tags {list(report.tags)} are in it")
     return 0
 
 

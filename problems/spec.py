@@ -7,15 +7,24 @@
     [[problems]]
     type = "jacobian-space"
     points = 10
+    id = "space-jacobian"               # optional: the problem's stable id (default: its type)
     title = "Space Jacobian"            # optional
     [problems.options]                  # optional, per type
     joints = "RRPR"
+    [prairielearn]                      # optional: how the assessment appears in PrairieLearn
+    type = "Homework"                   # or "Exam"
+    set = "Homework"                    # the assessment set (default: the type)
+    number = "3"                        # the assessment's number in its set (default: "1")
+    course_instance = "Fall2026"        # the course instance folder (default: "Kinegrade")
+    release = "2026-09-01T00:00:01"     # optional release date, and due date
+    due = "2026-09-15T23:59:59"
 
-Per-student seeds are HMAC-SHA256(secret, assignment id, student, problem index):
+Per-student seeds are HMAC-SHA256(secret, assignment id, student, problem id):
 without the secret nobody can regenerate another student's variant or the key. Exam
 versions have seeds of their own (a separate HMAC message), so no student id can
 collide with an exam version. Give the spec an ``id`` so that fixing a typo in the
-title does not change anyone's problems.
+title does not change anyone's problems; reordering the problems does not change them
+either (each problem's seed follows its id, not its position).
 """
 
 from __future__ import annotations
@@ -25,13 +34,15 @@ import hmac
 import os
 import re
 import tomllib
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .model import Instance
 from .registry import generate, problem_type, resolve_options
 
-TOP_KEYS = {"title", "id", "course", "secret", "secret_file", "secret_env", "problems"}
+TOP_KEYS = {"title", "id", "course", "secret", "secret_file", "secret_env", "problems", "prairielearn"}
+PL_KEYS = {"type", "set", "number", "course_instance", "release", "due"}
+_DATE = re.compile(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\Z")
 PROBLEM_KEYS = {"type", "points", "title", "options", "id"}
 
 
@@ -55,6 +66,8 @@ class Spec:
     problems: tuple
     secret: bytes
     slug: str
+    explicit_id: bool = False
+    prairielearn: dict = field(default_factory=dict)
 
     def __repr__(self):
         return f"Spec(title={self.title!r}, course={self.course!r}, problems={len(self.problems)}, secret=<hidden>)"
@@ -101,9 +114,10 @@ def spec_from_dict(data: dict, base_dir=".") -> Spec:
 
     Examples
     --------
-    >>> s = spec_from_dict({"title": "HW", "secret": "s3cret-key", "problems": [{"type": "poe-fk", "points": 5}]})
-    >>> s.problems[0].id, s.total_points
-    ('p1-poe-fk', 5.0)
+    >>> s = spec_from_dict({"title": "HW", "secret": "s3cret-key", "problems": [{"type": "poe-fk", "points": 5},
+    ...                    {"type": "poe-fk", "options": {"form": "body"}}]})
+    >>> [p.id for p in s.problems], s.total_points
+    (['poe-fk', 'poe-fk-7c3978'], 6.0)
     """
     if not isinstance(data, dict):
         raise ValueError("spec: expected a TOML table at the top level")
@@ -148,14 +162,45 @@ def spec_from_dict(data: dict, base_dir=".") -> Spec:
             options = resolve_options(type_id, options)
         except ValueError as exc:
             raise ValueError(f"spec: {where}.options: {exc}") from None
-        pid = item.get("id", f"p{k + 1}-{type_id}")
+        pid = item.get("id")
+        if pid is None:  # stable under reordering: from the type, and the options when the type repeats
+            pid = type_id
+            if pid in ids or any(isinstance(o, dict) and o.get("id") == pid for o in items):
+                digest = hashlib.sha256(repr(sorted(options.items())).encode()).hexdigest()[:6]
+                pid = f"{type_id}-{digest}"
+            if pid in ids:
+                raise ValueError(f"spec: {where}: two {type_id} problems with the same options need their own 'id' "
+                                 "(each problem's id seeds its variants)")
         if not isinstance(pid, str) or slugify(pid) != pid:
             raise ValueError(f"spec: {where}.id must be lowercase letters, digits and dashes; got {pid!r}")
         if pid in ids:
             raise ValueError(f"spec: {where}.id {pid!r} is used twice")
         ids.add(pid)
         problems.append(ProblemSpec(pid, type_id, float(points), str(item.get("title", pt.title)), options))
-    return Spec(title.strip(), course, tuple(problems), secret, assignment)
+    return Spec(title.strip(), course, tuple(problems), secret, assignment, "id" in data, _prairielearn(data.get("prairielearn", {})))
+
+
+def _prairielearn(table) -> dict:
+    """The spec's [prairielearn] table, validated, with defaults."""
+    if not isinstance(table, dict):
+        raise ValueError("spec: 'prairielearn' must be a table")
+    bad = sorted(set(table) - PL_KEYS)
+    if bad:
+        raise ValueError(f"spec: prairielearn: unknown key {bad[0]!r}; expected some of {sorted(PL_KEYS)}")
+    kind = table.get("type", "Homework")
+    if kind not in ("Homework", "Exam"):
+        raise ValueError(f"spec: prairielearn.type must be 'Homework' or 'Exam'; got {kind!r}")
+    out = {"type": kind, "set": table.get("set", kind), "number": table.get("number", "1"),
+           "course_instance": table.get("course_instance", "Kinegrade"), "release": table.get("release"), "due": table.get("due")}
+    for key in ("set", "number", "course_instance"):
+        if not isinstance(out[key], str) or not out[key].strip():
+            raise ValueError(f"spec: prairielearn.{key} must be a non-empty string; got {out[key]!r}")
+    if not re.fullmatch(r"[A-Za-z0-9_-]+", out["course_instance"]):
+        raise ValueError(f"spec: prairielearn.course_instance is a folder name (letters, digits, '_', '-'); got {out['course_instance']!r}")
+    for key in ("release", "due"):
+        if out[key] is not None and (not isinstance(out[key], str) or not _DATE.match(out[key])):
+            raise ValueError(f"spec: prairielearn.{key} must be a date like '2026-09-01T00:00:01'; got {out[key]!r}")
+    return out
 
 
 def load_spec(path) -> Spec:
@@ -172,30 +217,30 @@ def load_spec(path) -> Spec:
     return spec_from_dict(data, path.parent)
 
 
-def student_seed(secret: bytes, assignment: str, student: str, index: int) -> int:
-    """The seed of one student's variant of one problem: HMAC-SHA256, 63 bits.
+def student_seed(secret: bytes, assignment: str, student: str, problem: str) -> int:
+    """The seed of one student's variant of one problem (by the problem's id): HMAC-SHA256, 63 bits.
 
     Examples
     --------
-    >>> student_seed(b"course-secret", "hw3", "ada", 0) == student_seed(b"course-secret", "hw3", "ada", 0)
+    >>> student_seed(b"course-secret", "hw3", "ada", "poe-fk") == student_seed(b"course-secret", "hw3", "ada", "poe-fk")
     True
-    >>> student_seed(b"course-secret", "hw3", "ada", 0) != student_seed(b"course-secret", "hw3", "bob", 0)
+    >>> student_seed(b"course-secret", "hw3", "ada", "poe-fk") != student_seed(b"course-secret", "hw3", "bob", "poe-fk")
     True
     """
-    message = "\x1f".join([assignment, student, str(index)]).encode()
+    message = "\x1f".join([assignment, student, str(problem)]).encode()
     digest = hmac.new(secret, message, hashlib.sha256).digest()
     return int.from_bytes(digest[:8], "big") >> 1
 
 
-def exam_seed(secret: bytes, assignment: str, version: int, index: int) -> int:
-    """The seed of problem ``index`` of exam version ``version``: an HMAC message of its own kind.
+def exam_seed(secret: bytes, assignment: str, version: int, problem: str) -> int:
+    """The seed of a problem of exam version ``version``: an HMAC message of its own kind.
 
     Examples
     --------
-    >>> exam_seed(b"course-secret", "hw3", 1, 0) != student_seed(b"course-secret", "hw3", "version-1", 0)
+    >>> exam_seed(b"course-secret", "hw3", 1, "poe-fk") != student_seed(b"course-secret", "hw3", "version-1", "poe-fk")
     True
     """
-    message = "\x1f".join(["exam", assignment, str(int(version)), str(index)]).encode()
+    message = "\x1f".join(["exam", assignment, str(int(version)), str(problem)]).encode()
     digest = hmac.new(secret, message, hashlib.sha256).digest()
     return int.from_bytes(digest[:8], "big") >> 1
 
@@ -209,7 +254,7 @@ def with_points(instance: Instance, points: float) -> Instance:
 def instance_for(spec: Spec, problem_index: int, student: str) -> Instance:
     """The variant of problem ``problem_index`` for ``student``."""
     p = spec.problems[problem_index]
-    seed = student_seed(spec.secret, spec.slug, student, problem_index)
+    seed = student_seed(spec.secret, spec.slug, student, p.id)
     return with_points(generate(p.type, seed, **p.options), p.points)
 
 
@@ -222,7 +267,7 @@ def exam_instances(spec: Spec, version: int) -> list:
     """Every problem of the assignment, as exam version ``version`` (1, 2, ...)."""
     out = []
     for k, p in enumerate(spec.problems):
-        seed = exam_seed(spec.secret, spec.slug, version, k)
+        seed = exam_seed(spec.secret, spec.slug, version, p.id)
         out.append(with_points(generate(p.type, seed, **p.options), p.points))
     return out
 

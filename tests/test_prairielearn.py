@@ -30,9 +30,10 @@ def demo_course(tmp_path_factory):
 def test_demo_course_passes_the_tester_on_20_variants_of_every_type(demo_course):
     results = check_course(demo_course, variants=20, jobs=2)
     print(format_table(results))
-    assert len(results) == len(problems.types())
+    questions = [r for r in results if not r.qid.startswith("courseInstances/")]
+    assert len(questions) == len(problems.types()) and len(results) == len(questions) + 2  # + course instance, assessment
     assert all(r.ok for r in results), [(r.qid, r.failures[:1]) for r in results if not r.ok]
-    assert all(r.variants == 20 and r.checks >= 20 * 8 for r in results)
+    assert all(r.variants == 20 and r.checks >= 20 * 8 for r in questions)
 
 
 def test_export_layout_and_info_json(demo_course):
@@ -44,8 +45,9 @@ def test_export_layout_and_info_json(demo_course):
     tags = {t["name"] for t in info_course["tags"]}
     for info in infos:
         assert set(info) <= INFO_KEYS and info["type"] == "v3" and info["topic"] in topics and set(info["tags"]) <= tags
-    qdir = demo_course / "questions" / "kinegrade-demo" / "p10-jacobian-space"
-    assert json.loads((qdir / "info.json").read_text())["uuid"] == question_uuid("kinegrade-demo/p10-jacobian-space")
+    qdir = demo_course / "questions" / "kinegrade-demo" / "jacobian-space"
+    assert json.loads((qdir / "info.json").read_text())["uuid"] == question_uuid("kinegrade-demo/jacobian-space")
+    assert not {"numeric", "by-hand"} & tags  # PrairieLearn's own default tags are not redefined
     runtime = demo_course / "serverFilesCourse" / "kinegrade_pl"
     assert (runtime / "prairielearn" / "runtime.py").is_file() and (runtime / "grader" / "grading.py").is_file()
     shipped = sorted(str(p.relative_to(runtime)) for p in runtime.rglob("*.py"))
@@ -82,14 +84,20 @@ def test_merge_into_an_existing_course_touches_nothing_else(tmp_path):
     report = export_course(load_spec(example_spec_path("poe")), course)
     assert not report.created_course
     for rel, text in files.items():
-        assert (course / rel).read_text() == text
-    assert (course / "questions" / "product-of-exponentials" / "p3-poe-fk" / "server.py").is_file()
+        if rel != "infoCourse.json":  # which gains only the topics and tags the new questions use
+            assert (course / rel).read_text() == text
+    assert (course / "questions" / "product-of-exponentials" / "poe-fk" / "server.py").is_file()
+    info = json.loads((course / "infoCourse.json").read_text())
+    assert info["title"] == "Theirs"  # their course keeps its identity
+    assert {"product of exponentials"} <= {t["name"] for t in info["topics"]}  # and gains the topics its new questions use
+    assert "kinegrade-by-hand" in {t["name"] for t in info["tags"]}
 
 
 @pytest.mark.parametrize("topic", TOPICS)
 def test_golden_export_one_question_per_topic(tmp_path, topic):
     export_course(load_spec(example_spec_path(topic)), tmp_path)
-    qdir = sorted((tmp_path / "questions").glob("*/p1-*"))[0]
+    spec = load_spec(example_spec_path(topic))
+    qdir = tmp_path / "questions" / spec.slug / spec.problems[0].id
     for name in ("info.json", "question.html", "server.py"):
         golden = GOLDEN / topic / name
         produced = (qdir / name).read_text()
@@ -100,7 +108,7 @@ def test_golden_export_one_question_per_topic(tmp_path, topic):
 
 
 def test_runtime_runs_without_kinegrade(demo_course):
-    qdir = demo_course / "questions" / "kinegrade-demo" / "p26-ik-spherical-wrist"
+    qdir = demo_course / "questions" / "kinegrade-demo" / "ik-spherical-wrist"
     code = textwrap.dedent("""
         import importlib.util, json, sys
         for poisoned in ("kinegrade", "matplotlib", "jinja2", "nbformat", "tomllib", "latex2mathml", "markupsafe"):
@@ -220,9 +228,77 @@ def test_the_tester_catches_broken_questions(tmp_path):
 
 
 def test_pl_test_command_exit_status(tmp_path, capsys, demo_course):
-    assert main(["pl-test", str(demo_course), "--variants", "2", "--question", "kinegrade-demo/p1-screw-axis"]) == 0
+    assert main(["pl-test", str(demo_course), "--variants", "2", "--question", "kinegrade-demo/screw-axis"]) == 0
     assert "1 passed, 0 failed" in capsys.readouterr().out
     assert main(["pl-test", str(_broken_course(tmp_path)), "--variants", "2"]) == 1
     assert main(["pl-test", str(tmp_path / "nowhere")]) == 2
     assert main(["export", "prairielearn", str(example_spec_path("ik")), "--out", str(tmp_path / "c")]) == 0
     assert "created course" in capsys.readouterr().out
+
+
+def _spec(title, problems, **extra):
+    from kinegrade.problems.spec import spec_from_dict
+
+    return spec_from_dict({"title": title, "secret": "upkeep-secret-1", "problems": problems} | extra)
+
+
+def test_reexport_after_reordering_and_deleting_problems_keeps_ids_and_removes_stale_questions(tmp_path):
+    from kinegrade.problems.spec import instances_for
+
+    course = tmp_path / "c"
+    first = _spec("HW 1", [{"type": "poe-fk", "points": 3}, {"type": "screw-axis", "points": 2}, {"type": "dh-fk", "points": 4}])
+    export_course(first, course)
+    qroot = course / "questions" / "hw-1"
+    before = {q: json.loads((qroot / q / "info.json").read_text())["uuid"] for q in ("poe-fk", "screw-axis", "dh-fk")}
+    again = _spec("HW 1", [{"type": "dh-fk", "points": 4}, {"type": "poe-fk", "points": 3}])  # reordered, screw-axis dropped
+    report = export_course(again, course)
+    assert report.removed == ("hw-1/screw-axis",) and not (qroot / "screw-axis").exists()
+    for q in ("poe-fk", "dh-fk"):
+        assert json.loads((qroot / q / "info.json").read_text())["uuid"] == before[q]
+    assert instances_for(first, "ada")[0].to_json() == instances_for(again, "ada")[1].to_json()  # the same variant for ada
+    assessment = json.loads((course / "courseInstances" / "Kinegrade" / "assessments" / "hw-1" / "infoAssessment.json").read_text())
+    assert [(q["id"], q["autoPoints"]) for q in assessment["zones"][0]["questions"]] == [("hw-1/dh-fk", 4.0), ("hw-1/poe-fk", 3.0)]
+    assert all(r.ok for r in check_course(course, variants=1)), "the course still passes the tester"
+
+
+def test_two_specs_whose_titles_slugify_alike_do_not_merge_silently(tmp_path):
+    course = tmp_path / "c"
+    export_course(_spec("HW 1", [{"type": "poe-fk"}]), course)
+    with pytest.raises(ValueError, match="give this spec an explicit 'id'"):
+        export_course(_spec("HW-1", [{"type": "screw-axis"}]), course)
+    export_course(_spec("HW-1", [{"type": "screw-axis"}], id="hw-1b"), course)  # with its own id, its own folder
+    assert (course / "questions" / "hw-1" / "poe-fk").is_dir() and (course / "questions" / "hw-1b" / "screw-axis").is_dir()
+
+
+def test_course_instance_and_assessment_follow_the_spec(tmp_path):
+    spec = _spec("Midterm 1", [{"type": "poe-fk", "points": 6}, {"type": "jacobian-space", "points": 4}],
+                 prairielearn={"type": "Exam", "set": "Exam", "number": "1", "course_instance": "Fall2026",
+                               "release": "2026-10-01T09:00:00", "due": "2026-10-01T11:00:00"})
+    export_course(spec, tmp_path)
+    ci = json.loads((tmp_path / "courseInstances" / "Fall2026" / "infoCourseInstance.json").read_text())
+    assert {"uuid", "longName"} <= set(ci) and set(ci) <= {"uuid", "longName", "publishing"}
+    path = tmp_path / "courseInstances" / "Fall2026" / "assessments" / "midterm-1" / "infoAssessment.json"
+    a = json.loads(path.read_text())
+    assert (a["type"], a["title"], a["set"], a["number"]) == ("Exam", "Midterm 1", "Exam", "1")
+    assert a["accessControl"][0]["dateControl"] == {"release": {"date": "2026-10-01T09:00:00"}, "due": {"date": "2026-10-01T11:00:00"}}
+    assert sum(q["autoPoints"] for q in a["zones"][0]["questions"]) == spec.total_points
+    export_course(spec, tmp_path)
+    assert json.loads(path.read_text())["uuid"] == a["uuid"]  # stable across re-exports
+    with pytest.raises(ValueError, match="prairielearn.type"):
+        _spec("x", [{"type": "poe-fk"}], prairielearn={"type": "Quiz"})
+
+
+def test_runtimes_are_told_apart_and_a_variant_from_another_runtime_fails_loudly(demo_course):
+    from kinegrade.prairielearn import export
+
+    init = (demo_course / "serverFilesCourse" / "kinegrade_pl" / "__init__.py").read_text()
+    assert f'RUNTIME_ID = "{export.runtime_id()}"' in init and "+" in export.runtime_id()
+    pl = _runtime(demo_course)
+    options = {"robot": "random", "joints": "", "n": 3, "form": "space"}
+    data = {"params": {}, "correct_answers": {}, "variant_seed": 11, "options": {}}
+    pl.generate(data, "poe-fk", options)
+    data["params"]["fingerprint"] = "0" * 16  # as if generated by another runtime
+    data.update({"submitted_answers": {"T_sb": data["correct_answers"]["T_sb"]}, "raw_submitted_answers": {},
+                 "format_errors": {}, "partial_scores": {}, "score": 0.0, "feedback": {}})
+    with pytest.raises(pl.VariantMismatch, match="another version"):
+        pl.grade(data, "poe-fk", options)

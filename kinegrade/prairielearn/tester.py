@@ -96,6 +96,66 @@ def run_question(course: Path, qid: str, variants: int, seed: int, timeout: floa
     return QuestionResult(qid, report["variants"], report["checks"], tuple(report["failures"]))
 
 
+CI_KEYS = {"comment", "uuid", "longName", "shortName", "timezone", "allowIssueReporting", "selfEnrollment", "hideInEnrollPage",
+           "userRoles", "publishing", "allowAccess", "groupAssessmentsBy", "shareSourcePublicly", "studentLabels"}
+ASSESSMENT_REQUIRED = {"uuid", "type", "title", "set", "number"}
+
+
+def check_assessments(course: Path, qids) -> list:
+    """QuestionResults for every course instance and assessment: required keys, types, question ids that exist."""
+    results, seen = [], {}
+    for info in sorted((course / "courseInstances").glob("*/infoCourseInstance.json")):
+        rel = str(info.relative_to(course))
+        errs = []
+        try:
+            ci = json.loads(info.read_text())
+            if not isinstance(ci, dict):
+                raise ValueError("not an object")
+        except (ValueError, json.JSONDecodeError) as exc:
+            results.append(QuestionResult(rel, 0, 1, (f"not a JSON object ({exc})",)))
+            continue
+        for key in ("uuid", "longName"):
+            if not isinstance(ci.get(key), str):
+                errs.append(f"{rel}: '{key}' is required (a string)")
+        if set(ci) - CI_KEYS:
+            errs.append(f"{rel}: keys PrairieLearn's strict schema rejects: {sorted(set(ci) - CI_KEYS)}")
+        results.append(QuestionResult(rel, 0, 1, tuple(errs)))
+        for a in sorted(info.parent.glob("assessments/**/infoAssessment.json")):
+            arel = str(a.relative_to(course))
+            errs = []
+            try:
+                data = json.loads(a.read_text())
+            except json.JSONDecodeError as exc:
+                results.append(QuestionResult(arel, 0, 1, (f"not valid JSON ({exc.msg})",)))
+                continue
+            missing = ASSESSMENT_REQUIRED - set(data)
+            if missing:
+                errs.append(f"lacks required {sorted(missing)}")
+            if data.get("type") not in ("Homework", "Exam"):
+                errs.append(f"type {data.get('type')!r} is not Homework or Exam")
+            for key in ("title", "set", "number"):
+                if key in data and not isinstance(data[key], str):
+                    errs.append(f"'{key}' must be a string")
+            u = str(data.get("uuid"))
+            if u in seen:
+                errs.append(f"uuid {u} is also used by {seen[u]}")
+            seen[u] = arel
+            if "allowAccess" in data and "accessControl" in data:
+                errs.append('cannot use both "allowAccess" and "accessControl"')
+            for z, zone in enumerate(data.get("zones", [])):
+                for q in zone.get("questions", []):
+                    ids = [q.get("id")] if "id" in q else [alt.get("id") for alt in q.get("alternatives", [])]
+                    for qid in ids:
+                        if qid not in qids:
+                            errs.append(f"zone {z + 1}: question {qid!r} does not exist under questions/")
+                    for pk in ("points", "autoPoints", "maxPoints", "maxAutoPoints"):
+                        v = q.get(pk)
+                        if v is not None and not (isinstance(v, (int, float)) and v >= 0 or isinstance(v, list)):
+                            errs.append(f"zone {z + 1}: {pk} {v!r} is not a non-negative number")
+            results.append(QuestionResult(arel, 0, 1, tuple(errs)))
+    return results
+
+
 def check_course(course_dir, variants=20, question=None, seed=1, jobs=2, timeout=None) -> list:
     """Results for every question (or the one named), info.json problems included as failures."""
     course = Path(course_dir).resolve()
@@ -112,7 +172,8 @@ def check_course(course_dir, variants=20, question=None, seed=1, jobs=2, timeout
     timeout = timeout or 60 + 3 * variants
     with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
         results = list(pool.map(lambda q: run_question(course, q, variants, seed, timeout), qids))
-    return [QuestionResult(r.qid, r.variants, r.checks + 1, tuple(info[r.qid]) + r.failures) for r in results]
+    out = [QuestionResult(r.qid, r.variants, r.checks + 1, tuple(info[r.qid]) + r.failures) for r in results]
+    return out + (check_assessments(course, set(find_questions(course))) if question is None else [])
 
 
 def format_table(results) -> str:
