@@ -38,9 +38,7 @@ def entries_ok(sub, key, mode="relabs", rtol=1e-2, atol=1e-8, digits=2) -> np.nd
     raise ValueError(f"mode: expected 'relabs', 'sigfig' or 'decdig'; got {mode!r}")
 
 
-def values_ok(value, answer, tol, factor=1.0) -> np.ndarray:
-    """:func:`entries_ok` for a prepared tolerance tuple ``(mode, rtol, atol, digits)``, loosened by ``factor``."""
+def values_ok(value, answer, tol) -> np.ndarray:
+    """:func:`entries_ok` for a prepared tolerance tuple ``(mode, rtol, atol, digits)``."""
     mode, rtol, atol, digits = tol
-    if mode == "relabs":
-        return entries_ok(value, answer, mode, rtol * factor, atol * factor, digits)
-    return entries_ok(value, answer, mode, rtol, atol, digits - (1 if factor > 1 else 0))
+    return entries_ok(value, answer, mode, rtol, atol, digits)

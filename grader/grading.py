@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..problems.mistakes import implicit_mistakes
 from ..problems.model import MISTAKE_CODES, IKCheck, Kind, Part
 
 from .compare import values_ok
@@ -20,8 +21,6 @@ from .ik import grade_ik, grade_ik_set
 from .parse import FormatError, parse_matrix
 from .results import NO_ANSWER, Grade, InstanceGrade, fmt_cols, shape_text, with_note
 
-#: How much looser than the tolerance an answer may be to count as "insufficient precision".
-PRECISION_FACTOR = 10.0
 
 
 @dataclass(frozen=True)
@@ -38,18 +37,29 @@ class Key:
     choices: tuple
     partial: str
     points: float
+    implied: tuple = ()  # the mistakes the key implies (−A, Aᵀ, [v; ω], degrees), as (code, answer, feedback, credit)
 
 
 def prepare(part: Part) -> Key:
-    """A :class:`Key` from a Part, for grading many submissions fast."""
+    """A :class:`Key` from a Part, for grading many submissions fast (kept with the part: parts are immutable)."""
     if isinstance(part, Key):
         return part
     if not isinstance(part, Part):
         raise ValueError(f"part: expected a Part (Part.from_dict reads its JSON); got {type(part).__name__}")
+    key = part.__dict__.get("_prepared")
+    if key is None:
+        key = _prepare(part)
+        object.__setattr__(part, "_prepared", key)
+    return key
+
+
+def _prepare(part: Part) -> Key:
     t = part.tolerance
     mistakes = tuple((m.code, np.asarray(m.answer, float), m.feedback, float(m.credit)) for m in part.mistakes)
+    implied = tuple((m.code, np.asarray(m.answer, float), m.feedback, 0.0)
+                    for m in implicit_mistakes(part.kind, part.answer, part.mistakes)) if part.kind != Kind.CHOICE else ()
     return Key(part.name, part.kind, np.asarray(part.answer, float), (t.mode, t.rtol, t.atol, t.digits), mistakes,
-               part.check, part.shape_policy, part.choices, part.partial, float(part.points))
+               part.check, part.shape_policy, part.choices, part.partial, float(part.points), implied)
 
 
 def _reconcile(key: Key, value: np.ndarray):
@@ -70,22 +80,6 @@ def _reconcile(key: Key, value: np.ndarray):
     return value, None, None, False
 
 
-def _generic_mistakes(key: Key):
-    """Wrong answers the grader can build from the key alone (when the part did not name them)."""
-    named = {code for code, *_ in key.mistakes}
-    a = key.answer
-    out = []
-    if "sign-flipped" not in named:
-        out.append(("sign-flipped", -a, MISTAKE_CODES["sign-flipped"], 0.0))
-    if a.shape[0] == a.shape[1] and a.shape[0] > 1 and "transposed" not in named:
-        out.append(("transposed", a.T, MISTAKE_CODES["transposed"], 0.0))
-    if key.kind.has_twist_rows and a.shape[0] == 6 and "twist-order-swapped" not in named:
-        out.append(("twist-order-swapped", np.vstack([a[3:], a[:3]]), MISTAKE_CODES["twist-order-swapped"], 0.0))
-    if key.kind == Kind.JOINT_ANGLES and "degrees" not in named:
-        out.append(("degrees", np.degrees(a), MISTAKE_CODES["degrees"], 0.0))
-    return out
-
-
 def _round_sig(a, k):
     with np.errstate(divide="ignore"):
         mag = np.floor(np.log10(np.where(a == 0, 1.0, np.abs(a))))
@@ -93,13 +87,14 @@ def _round_sig(a, k):
     return np.round(a * scale) / scale
 
 
-def _is_rounded_key(value, key) -> bool:
-    """Whether ``value`` is the key rounded to 1–3 decimals or significant figures (too few digits)."""
-    tol = 1e-9 * max(1.0, float(np.abs(key).max()))
-    for k in (1, 2, 3):
-        if np.abs(value - np.round(key, k)).max() <= tol or np.abs(value - _round_sig(key, k)).max() <= tol:
-            return True
-    return False
+def _is_rounded_key(value, key, ok) -> bool:
+    """Whether every entry outside the tolerance is its key entry rounded to fewer digits (0–3 decimals
+    or 1–3 significant figures): "give more digits" means exactly that, nothing looser."""
+    roundings = [np.round(key, k) for k in (0, 1, 2, 3)] + [_round_sig(key, k) for k in (1, 2, 3)]
+    rounded = np.zeros(key.shape, bool)
+    for r in roundings:
+        rounded |= np.abs(value - r) <= 1e-9 * np.maximum(1.0, np.abs(key))
+    return bool((ok | rounded).all() and (~ok & rounded).any())
 
 
 def grade(part, submission, credit=None) -> Grade:
@@ -130,7 +125,13 @@ def grade(part, submission, credit=None) -> Grade:
     True
     """
     key = prepare(part)
-    credit = credit or {}
+    try:
+        return _grade(key, submission, credit or {})
+    except Exception as exc:  # grade() never raises: an unexpected input is a format error, never a crash
+        return Grade(0.0, "Could not read your answer.", None, f"unreadable answer ({type(exc).__name__})", {})
+
+
+def _grade(key, submission, credit) -> Grade:
     try:
         value = parse_matrix(submission).value
     except FormatError as exc:
@@ -165,7 +166,7 @@ def _grade_choice(key, value):
 def _grade_values(key, value, note, note_code, credit):
     a = key.answer
     if value.shape != a.shape:
-        for code, wrong, fb, cr in key.mistakes + tuple(_generic_mistakes(key)):
+        for code, wrong, fb, cr in key.mistakes + key.implied:
             if wrong.shape == value.shape and values_ok(value, wrong, key.tol).all():
                 return Grade(credit.get(code, cr), fb, code, None, {"shape": shape_text(value)})
         return Grade(0.0, with_note(f"Expected a {shape_text(a)} matrix; your answer is {shape_text(value)}.", note), note_code, None,
@@ -174,10 +175,10 @@ def _grade_values(key, value, note, note_code, credit):
     details = {"entries": ok.tolist()}
     if ok.all():
         return Grade(1.0, with_note("Correct.", note), note_code, None, details)
-    for code, wrong, fb, cr in key.mistakes + tuple(_generic_mistakes(key)):
+    for code, wrong, fb, cr in key.mistakes + key.implied:
         if wrong.shape == value.shape and values_ok(value, wrong, key.tol).all():
             return Grade(credit.get(code, cr), with_note(fb, note), code, None, details)
-    if values_ok(value, a, key.tol, PRECISION_FACTOR).all() or _is_rounded_key(value, a):
+    if _is_rounded_key(value, a, ok):
         return Grade(credit.get("insufficient-precision", 0.0),
                      with_note(MISTAKE_CODES["insufficient-precision"], note), "insufficient-precision", None, details)
     columns = ok.all(axis=0)

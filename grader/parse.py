@@ -4,8 +4,10 @@ Accepted forms (the result is always a 2-D float array):
 
 - PrairieLearn / Python lists and JSON: ``[[0.1], [0.2]]``, ``[[1, 2], [3, 4]]``; a flat
   ``[0.1, 0.2]`` is one row (1×2), as in PrairieLearn.
-- MATLAB: ``[0.1; 0.2]`` (a column), ``[1 2; 3 4]``, commas or spaces between entries.
-- numpy: ``array([[1, 2]])``, ``np.array(...)``; or an array-like object passed directly.
+- MATLAB: ``[0.1; 0.2]`` (a column), ``[1 2; 3 4]``, commas or spaces between entries; rows may also
+  be on separate lines, as MATLAB reads them.
+- numpy: ``array([[1, 2]])``, ``np.array(...)``, numpy's printed form ``[[1. 2.]\n [3. 4.]]``; or an
+  array-like object passed directly.
 - plain rows: lines of numbers separated by spaces or commas.
 - a single number or expression: a 1×1 matrix.
 
@@ -55,7 +57,7 @@ _FUNCTIONS = {
     "atan": (1, math.atan),
 }
 _CONSTANTS = {"pi": math.pi, "e": math.e}
-_PLAIN_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\Z")
+_PLAIN_NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?\Z")  # unambiguous: linear on long digit runs
 _PLAIN_TEXT = re.compile(r"[\d\s.,\[\]+\-eE]*\Z")
 _TRANSLATE = str.maketrans({"\u2212": "-", "\u2013": "-", "\u00d7": "*", "\u00b7": "*", "\u00f7": "/", "\u03c0": "pi",
                             "\u2009": " ", "\u00a0": " ", "\t": " "})
@@ -74,9 +76,13 @@ def _eval_node(node, where, depth=0):
         raise FormatError(f"{where}: the expression is nested too deeply")
     if isinstance(node, ast.Constant):
         if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
-            kind = "a complex number" if isinstance(node.value, complex) else repr(node.value)
+            kind = "a complex number" if isinstance(node.value, complex) else repr(node.value)[:40]
             raise FormatError(f"{where}: {kind} is not a real number")
-        return _finite(float(node.value), where)
+        try:
+            value = float(node.value)
+        except OverflowError:
+            raise FormatError(f"{where}: the number is too large") from None
+        return _finite(value, where)
     if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.UAdd, ast.USub)):
         v = _eval_node(node.operand, where, depth + 1)
         return -v if isinstance(node.op, ast.USub) else v
@@ -132,7 +138,7 @@ def evaluate(text: str, where: str = "entry") -> float:
     if not text:
         raise FormatError(f"{where}: empty entry")
     if _PLAIN_NUMBER.match(text):
-        return _finite(float(text), where)
+        return _finite(float(text), where)  # float() of digits never overflows: a huge one is inf, refused
     try:
         tree = ast.parse(text.replace("^", "**"), mode="eval")
     except (SyntaxError, ValueError, RecursionError, MemoryError):
@@ -192,10 +198,37 @@ def _check_rows(rows, form):
     return Parsed(np.array(rows, dtype=float), form)
 
 
+def _matlab_rows(inner: str) -> list:
+    """Rows split on ';' and, as MATLAB does inside brackets, on line breaks ('...' continues a line)."""
+    rows = []
+    for part in _split_top(inner, ";"):
+        lines = part.split("\n")
+        merged = []
+        for ln in lines:
+            if merged and merged[-1].rstrip().endswith("..."):
+                merged[-1] = merged[-1].rstrip()[:-3] + " " + ln
+            else:
+                merged.append(ln)
+        rows += merged
+    if len(rows) > 1:
+        rows = [r for r in rows if r.strip()] or rows[:1]  # blank lines and a trailing ';' are not rows
+    return rows
+
+
+#: numpy's printed form of a 2-D array: rows in brackets, entries separated by spaces, no commas.
+_NUMPY_PRINTED = re.compile(r"\[\s*(?:\[[^\[\],]*\]\s*)+\]")
+
+
+def _parse_numpy_printed(text: str) -> Parsed:
+    """``[[1. 2.]\n [3. 4.]]`` as print(np.array(...)) shows it."""
+    rows = []
+    for i, row in enumerate(re.findall(r"\[([^\[\]]*)\]", text[1:-1])):
+        rows.append([evaluate(e, f"row {i + 1}, entry {j + 1}") for j, e in enumerate(_split_spaces(row))])
+    return _check_rows(rows, "numpy")
+
+
 def _parse_matlab(inner: str) -> Parsed:
-    raw = _split_top(inner, ";")
-    if len(raw) > 1 and not raw[-1].strip():
-        raw = raw[:-1]  # a trailing semicolon
+    raw = _matlab_rows(inner)
     rows = []
     for i, row in enumerate(raw):
         entries = _entries(row)
@@ -303,6 +336,8 @@ def parse_matrix(submission) -> Parsed:
         if "[" in inner:
             if ";" in inner:
                 raise FormatError("semicolons cannot separate rows inside [[...]]; use [[1, 2], [3, 4]] or [1 2; 3 4]")
+            if "," not in inner and _NUMPY_PRINTED.fullmatch(text):
+                return _parse_numpy_printed(text)
             return _parse_nested(text, "python")
         if "]" in inner:
             raise FormatError("text outside the brackets")

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import Mistake, column
+from .model import MISTAKE_CODES, Kind, Mistake, column
 
 
 def swap_halves(A) -> np.ndarray:
@@ -65,3 +65,27 @@ def v_sign_mistake(S):
     rev = np.linalg.norm(S[:3], axis=0) > 0.5
     wrong[3:, rev] = -S[3:, rev]
     return Mistake("sign-flipped", wrong, "v = −ω × q: some of your v columns have the opposite sign.") if rev.any() else None
+
+
+def implicit_mistakes(kind, answer, named=()) -> list:
+    """The wrong answers a grader builds from a key alone: −A, the whole Aᵀ, [v; ω] rows, degrees.
+
+    Each is returned unless ``named`` (the part's own mistakes) already has that very answer
+    (a part's own "sign-flipped" may be another sign error, such as v = ω × q).
+
+    Examples
+    --------
+    >>> [m.code for m in implicit_mistakes("jacobian", np.arange(12.0).reshape(6, 2))]
+    ['sign-flipped', 'transposed', 'twist-order-swapped']
+    """
+    kind = Kind(kind)
+    a = np.asarray(answer, dtype=float)
+    candidates = [("sign-flipped", -a)]
+    if a.shape[0] > 1 and a.shape[1] > 1:
+        candidates.append(("transposed", a.T))  # the whole matrix, square or not
+    if kind.has_twist_rows and a.shape[0] == 6:
+        candidates.append(("twist-order-swapped", swap_halves(a)))
+    if kind == Kind.JOINT_ANGLES:
+        candidates.append(("degrees", np.degrees(a)))
+    return [Mistake(code, w, MISTAKE_CODES[code]) for code, w in candidates
+            if not any(np.shape(m.answer) == w.shape and np.allclose(m.answer, w) for m in named)]

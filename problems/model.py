@@ -84,6 +84,7 @@ MISTAKE_CODES = {
     "insufficient-precision": "Your answer is close but not within the tolerance: give more digits.",
     "other-ik-branch": "This is a valid solution, on another branch than the one asked for.",
     "angle-wrapped": "Your angles differ from the answer by multiples of 2π.",
+    "first-iterate": "These are the angles after the first Newton–Raphson step; the question asks for the angles the method converges to.",
 }
 
 
@@ -555,18 +556,18 @@ def column(v) -> np.ndarray:
 
 
 def tolerance_for(kind, answer) -> Tolerance:
-    """PrairieLearn relabs with rtol 1e-2 and an absolute floor suited to the part's zeros.
+    """PrairieLearn relabs: each entry within 1% of the key, or within an absolute floor for its zeros.
 
-    Rotation entries and unit axes get 5e-3; lengths, velocities and Jacobian
-    entries 5e-3 times the answer's scale, so a zero entry is not held to 1e-8.
+    The floor is what a student may round an entry to (±0.005: two decimals), the same for
+    every entry, so the small entries of a matrix with large ones are held to it too. Joint
+    angles: 1% or ±0.01 rad. Counts and choices: exact.
     """
     kind = Kind(kind)
-    scale = max(1.0, float(np.abs(answer).max()))
     if kind in (Kind.CHOICE, Kind.COUNT):
         return Tolerance("relabs", 0.0, 0.1)
     if kind.is_angles:
         return Tolerance("relabs", 1e-2, 1e-2)
-    return Tolerance("relabs", 1e-2, 5e-3 * scale)
+    return Tolerance("relabs", 1e-2, 5e-3)
 
 
 def part(name, prompt, kind, answer, mistakes=(), points=1.0, **kw) -> Part:

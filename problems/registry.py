@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .mistakes import implicit_mistakes
 from .model import Figure, Instance, Kind, Part
 
 MAX_DRAWS = 200
@@ -176,8 +177,17 @@ def _instance(pt, type_id, seed, opts, draft):
 
 
 def prune_indistinguishable(draft: Draft) -> Draft:
-    """The draft without the mistakes that give the right answer (fixed data: nothing to redraw)."""
-    parts = [replace(p, mistakes=tuple(m for m in p.mistakes if not _close(m.answer, p.answer, p))) for p in draft.parts]
+    """The draft without the mistakes that give the right answer, or the answer of another code's
+    mistake (fixed data: nothing to redraw, so the diagnosis that cannot be told apart goes)."""
+    parts = []
+    for p in draft.parts:
+        kept = []
+        for m in p.mistakes:
+            implied = implicit_mistakes(p.kind, p.answer, ())
+            if _close(m.answer, p.answer, p) or any(o.code != m.code and _close(m.answer, o.answer, p) for o in kept + implied):
+                continue
+            kept.append(m)
+        parts.append(replace(p, mistakes=tuple(kept)))
     return Draft(draft.given, draft.statement, parts, draft.steps, draft.figure)
 
 
@@ -206,6 +216,11 @@ def check_draft(draft: Draft) -> None:
         for m in p.mistakes:
             if _close(m.answer, a, p):
                 raise IndistinguishableMistake(f"{p.name}: mistake {m.code} gives the right answer")
+        every = list(p.mistakes) + implicit_mistakes(p.kind, a)
+        for k, m in enumerate(every):
+            for other in every[:k]:
+                if m.code != other.code and _close(m.answer, other.answer, p):
+                    raise IndistinguishableMistake(f"{p.name}: mistakes {other.code} and {m.code} give the same answer")
     for i, p in enumerate(parts):
         for q in parts[:i]:
             if p.kind == Kind.CHOICE or q.kind == Kind.CHOICE:

@@ -291,7 +291,8 @@ def test_configurable_credit_per_mistake():
 
 
 def test_every_code_has_a_test():
-    tested = set(CASES) | {"row-vector", "wrong-columns", "insufficient-precision", "other-ik-branch", "angle-wrapped"}
+    tested = set(CASES) | {"row-vector", "wrong-columns", "insufficient-precision", "other-ik-branch", "angle-wrapped",
+                           "first-iterate"}  # the last one in test_grader_accuracy.py
     assert tested == set(MISTAKE_CODES)
 
 

@@ -1,6 +1,7 @@
 """PrairieLearn export and the local tester: the demo course passes, broken questions fail."""
 
 import json
+import re
 import os
 import subprocess
 import sys
@@ -100,7 +101,7 @@ def test_golden_export_one_question_per_topic(tmp_path, topic):
     qdir = tmp_path / "questions" / spec.slug / spec.problems[0].id
     for name in ("info.json", "question.html", "server.py"):
         golden = GOLDEN / topic / name
-        produced = (qdir / name).read_text()
+        produced = re.sub(r'RUNTIME = "[^"]+"', 'RUNTIME = "<the runtime id>"', (qdir / name).read_text())  # changes with the code
         if os.environ.get("KINEGRADE_UPDATE_GOLDEN"):
             golden.parent.mkdir(parents=True, exist_ok=True)
             golden.write_text(produced)

@@ -35,9 +35,13 @@ def ik_numerical(rng, robot, frame, n, joints):
     theta1 = solve.history[1].theta
     other = ref.ik_space(S, M, T, theta0, 1e-3, 1e-3, 1) if frame == "body" else ref.ik_body(B, M, T, theta0, 1e-3, 1e-3, 1)
     step = theta1 - theta0
-    m1 = [Mistake("sign-flipped", (theta0 - step).reshape(-1, 1), "The update is θ¹ = θ⁰ + J†V, with V the twist that moves the tool toward T_sd.")]
+    m1 = [Mistake("sign-flipped", (theta0 - step).reshape(-1, 1), "The update is θ¹ = θ⁰ + J†V, with V the twist that moves the tool toward T_sd."),
+          Mistake("degrees", np.degrees(theta1).reshape(-1, 1))]
     if np.abs(other.theta - theta1).max() > 1e-2:
         m1.append(Mistake("space-body-swapped", other.theta.reshape(-1, 1)))
+    m_theta = [Mistake("degrees", np.degrees(solve.theta).reshape(-1, 1))] if np.abs(solve.theta).max() > 0.1 else []
+    if (np.abs(theta1 - solve.theta) > 1e-2 + 1e-2 * np.abs(solve.theta)).any():  # outside θ's tolerance
+        m_theta.append(Mistake("first-iterate", theta1.reshape(-1, 1)))
     J = "J_b" if frame == "body" else "J_s"
     V = "\\mathcal V_b" if frame == "body" else "\\mathcal V_s"
     statement = (f"For the robot in the figure:\n\n{robot_text(rb)}\n\n{home_text(rb)}\n\nThe desired pose is $T_{{sd}} = {tex(T_shown)}$. "
@@ -45,8 +49,7 @@ def ik_numerical(rng, robot, frame, n, joints):
                  f"$\\epsilon_\\omega = \\epsilon_v = 10^{{-3}}$.\n\n(a) Compute the first iterate $\\theta^1 = \\theta^0 + {J}^\\dagger(\\theta^0)\\,{V}$.\n\n"
                  f"(b) Give the joint angles the method converges to.\n\n{CONVENTION_NOTE}")
     parts = [part("theta1", "(a) $\\theta^1$", Kind.VECTOR, theta1, m1, tolerance=Tolerance("relabs", 1e-2, 1e-2)),
-             part("theta", "(b) the converged $\\theta$", Kind.JOINT_ANGLES, solve.theta, [Mistake("degrees", np.degrees(solve.theta).reshape(-1, 1))]
-                  if np.abs(solve.theta).max() > 0.1 else [], check=ik_check(rb, T))]
+             part("theta", "(b) the converged $\\theta$", Kind.JOINT_ANGLES, solve.theta, m_theta, check=ik_check(rb, T))]
     given = robot_given(rb, screws=("S", "B")) | {"T_sd": T_shown, "theta0": theta0, "eomg": 1e-3, "ev": 1e-3}
     return Draft(given, statement, parts, rs.ik_steps(solve), Figure(rb.to_dict()))
 

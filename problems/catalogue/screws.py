@@ -130,11 +130,17 @@ def matrix_log(rng, case, hand):
                  f"or $\\omega = 0$, $\\|v\\| = 1$ for a pure translation.\n\n{CONVENTION_NOTE}")
     parts = [part("S", "The unit screw axis $S$", Kind.SCREW, S_key, twist_mistakes(S_key)),
              part("theta", "The distance $\\theta$", Kind.SCALAR, [[theta_key]],
-                  [Mistake("degrees", [[np.degrees(theta_key)]])] if case != "translation" else [])]
+                  [Mistake("degrees", [[np.degrees(theta_key)]])] + _wrapped_angles(theta_key) if case != "translation" else [])]
     steps = [Step("Rotation angle from the trace", r"\cos\theta = \frac{\operatorname{tr} R - 1}{2},\ \theta = %s" % num(theta_key)),
              Step("Screw axis", r"S = %s" % tex(S_key))] if case != "translation" else [
              Step("R = I: a pure translation", r"\omega = 0,\ \theta = \|p\| = %s,\ v = p/\|p\|" % num(theta_key))]
     return Draft({"T": T_shown}, statement, parts, steps)
+
+
+def _wrapped_angles(theta):
+    """Equivalent logarithms outside θ ∈ [0, π]: θ + 2π, and with the axis reversed −θ, 2π − θ."""
+    feedback = "That is an equivalent angle, but the question asks for θ in [0, π] (with ‖ω‖ = 1)."
+    return [Mistake("angle-wrapped", [[t]], feedback) for t in (theta + 2 * np.pi, -theta, 2 * np.pi - theta)]
 
 
 @register("adjoint-twist", "Changing the frame of a twist with the adjoint", "screws", {"hand": HAND})

@@ -7,7 +7,7 @@ Regenerate with `kinegrade export prairielearn` rather than editing.
 
 from kinegrade_pl.prairielearn import runtime
 
-RUNTIME = "0.2.0+a61204c1c1"  # the runtime this question was exported with
+RUNTIME = "<the runtime id>"  # the runtime this question was exported with
 TYPE = "poe-home"
 OPTIONS = {'joints': '', 'n': 3, 'robot': 'random'}
 
