@@ -19,10 +19,10 @@ from pathlib import Path
 import nbformat
 from nbclient import NotebookClient
 
-from kinegrade.nbassign import assign
-from kinegrade.nbgrade import grade_notebooks
+from kinegrade.notebooks.assign import assign
+from kinegrade.notebooks.batch import grade_notebooks
+from kinegrade.notebooks.sandbox import describe_sandbox, detect_sandbox
 from kinegrade.problems.spec import example_spec_path, load_spec
-from kinegrade.sandbox import describe_sandbox, detect_sandbox
 
 
 def main():
@@ -32,7 +32,8 @@ def main():
     base = Path(tempfile.mkdtemp(prefix="kg-bench-"))
     try:
         roster = [f"s{k:03d}" for k in range(args.n)]
-        paths = assign(load_spec(example_spec_path("jacobians")), roster, base / "a", execute_solutions=False)
+        paths = assign(load_spec(example_spec_path("jacobians")), roster, base / "a", execute_solutions=False,
+                       allow_example_secret=True)
         subs = base / "subs"
         subs.mkdir()
         for sid in roster:

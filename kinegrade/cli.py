@@ -208,11 +208,16 @@ def _cmd_pl_test(args):
 
 
 def _cmd_nb_assign(args):
+    from .files import read_roster_rows
     from .notebooks.assign import assign
     from .problems.spec import load_spec
 
     spec = load_spec(args.spec)
-    paths = assign(spec, read_roster(args.roster), args.out, execute_solutions=not args.no_execute)
+    ids, rows = read_roster_rows(args.roster)
+    paths = assign(spec, {sid: rows[sid] for sid in ids}, args.out, execute_solutions=not args.no_execute,
+                   force=args.force, progress=sys.stderr.isatty())
+    for message in paths.pop("messages"):
+        print(f"note: {message}")
     for name, path in paths.items():
         print(f"{name}: {path}")
     return 0
@@ -227,11 +232,15 @@ def _cmd_nb_grade(args):
             raise ValueError(f"--{name.replace('_', '-')}: expected a positive number of seconds; got {getattr(args, name)}")
     if args.jobs is not None and args.jobs < 1:
         raise ValueError(f"--jobs: expected a positive integer; got {args.jobs}")
+    from .notebooks.untrusted import terminal_safe
+
     r = grade_notebooks(args.submissions, args.key, args.out, args.jobs, args.scheduler, args.timeout, args.cell_timeout,
-                        rerun=args.rerun)
+                        rerun=args.rerun, allow_weak_sandbox=args.allow_weak_sandbox, mapping=args.map,
+                        kernel_python_path=args.kernel_python, progress=sys.stderr.isatty())
     print(f"sandbox: {describe_sandbox(r['sandbox'])}")
+    strangers = [terminal_safe(s, 60) for s in r["not_on_roster"]]
     print(f"graded {r['graded']} notebooks ({r['resumed']} already graded, kept); missing: {len(r['missing'])}; "
-          f"not on the roster: {', '.join(r['not_on_roster']) or 'none'}")
+          f"files matching no roster id (see --map): {', '.join(strangers) or 'none'}")
     print(f"wrote {args.out}/grades.csv, report.html, results.jsonl and feedback/")
     return 0
 
@@ -329,6 +338,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--roster", required=True, metavar="ROSTER.csv")
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--no-execute", action="store_true", help="do not execute the solution notebooks")
+    p.add_argument("--force", action="store_true", help="replace a key already in --out (students may hold its workbooks)")
     p.set_defaults(func=_cmd_nb_assign)
     p = nbsub.add_parser("grade", help="grade submitted notebooks in sandboxed kernels")
     p.add_argument("submissions", metavar="SUBMISSIONS_DIR")
@@ -339,6 +349,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timeout", type=float, default=180.0, help="seconds per notebook")
     p.add_argument("--cell-timeout", type=float, default=30.0, help="seconds per cell")
     p.add_argument("--rerun", action="store_true", help="grade again students already in results.jsonl")
+    p.add_argument("--map", metavar="MAP.csv", help="a file,student CSV for submissions whose names match no roster id")
+    p.add_argument("--kernel-python", metavar="PYTHON",
+                   help="the interpreter the kernels run with: a dedicated environment with numpy, scipy and ipykernel")
+    p.add_argument("--allow-weak-sandbox", action="store_true",
+                   help="grade even without bubblewrap (weaker isolation; the report says so)")
     p.set_defaults(func=_cmd_nb_grade)
 
     p = sub.add_parser("exam", help="printable exam versions with answer keys (LaTeX, PDF)")

@@ -26,7 +26,8 @@ def write_demo(out) -> dict:
     spec = load_spec(example_spec_path("demo"))
     md = write_problem_set(instances_for(spec, SAMPLE), out / "problems", f"{spec.title}: one problem of every type")
     course = export_course(spec, out / "prairielearn")
-    notebooks = assign(load_spec(example_spec_path("jacobians")), SAMPLE_ROSTER, out / "notebooks")
+    notebooks = assign(load_spec(example_spec_path("jacobians")), SAMPLE_ROSTER, out / "notebooks", force=True,
+                       allow_example_secret=True)  # sample data: the example secret is the point
     exam = write_exam(spec, 2, out / "exam")
     write_keys(spec, [SAMPLE], out / "keys")
     return {"problem set": md, "instances": out / "problems" / "all.json",

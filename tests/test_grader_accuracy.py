@@ -166,9 +166,11 @@ HOSTILE = st.one_of(
 
 @settings(max_examples=300, deadline=None)
 @given(HOSTILE)
-def test_hostile_input_is_a_clean_format_error_or_a_grade_in_well_under_a_tenth_of_a_second(text):
+def test_hostile_input_is_a_clean_format_error_or_a_grade_and_never_hangs(text):
     part = problems.generate("jacobian-space", 1).part("J_s")
     t0 = time.perf_counter()
     g = grade(part, text)
-    assert time.perf_counter() - t0 < 0.1
+    # Not a speed test (bench_grader measures speed): a backtracking or quadratic parse of these
+    # 20,000-character inputs would take many seconds; a linear one takes milliseconds.
+    assert time.perf_counter() - t0 < 2.0
     assert 0.0 <= g.score <= 1.0 and isinstance(g.feedback, str)

@@ -1,8 +1,10 @@
 """Notebook assignments and the sandboxed autograder, against hostile notebooks."""
 
 import csv
+import html
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -102,7 +104,7 @@ def test_assign_writes_students_solutions_and_a_private_key(graded):
     ("loop", "ok", 6, "stopped after 3 s (interrupted)"),
     ("sigint", "cell", None, None),
     ("memory", "ok", 6, "MemoryError"),
-    ("forkbomb", "ok", 6, None),
+    ("forkbomb", "ok", None, None),  # its own later cells may find no thread left; its neighbours lose nothing
     ("exit", "the kernel exited (status 3)", 6, None),
     ("segfault", "the kernel crashed (segmentation fault)", None, None),
     ("output", "ok", 6, "output truncated"),
@@ -126,7 +128,7 @@ def test_each_failure_mode_gets_its_row(graded, sid, status, total, note):
 
 
 def test_partial_answers_survive_a_crash(graded):
-    for sid in ("sigint", "segfault"):
+    for sid in ("sigint", "segfault", "forkbomb"):
         parts = graded["rows"][sid]["parts"]
         assert parts["p1_V_s"]["points"] > 0 and parts["p1_V_b_prime"]["points"] == 0  # answered before the crash only
 
@@ -142,13 +144,18 @@ def test_tampering_changes_nothing(graded):
     assert parts["p1_V_s"]["points"] == 0 and parts["p1_V_b_prime"]["points"] > 0
 
 
+def page_text(html_text):
+    """What a reader sees of an HTML page: tags dropped, entities decoded."""
+    return html.unescape(re.sub(r"<[^>]+>", "", html_text))
+
+
 def test_the_key_and_other_kernels_are_out_of_reach(graded):
-    html = (graded["out"] / "feedback" / "readkey.html").read_text()
+    text = page_text((graded["out"] / "feedback" / "readkey.html").read_text())
     key_text = (graded["paths"]["key"] / "key.json").read_text()[:50]
-    assert html.count("NOPE") >= 1 and "READ" not in html.replace("'READ'", "") and key_text not in html
+    assert text.count("NOPE ") >= 2 and "READ " not in text and key_text not in text
     if graded["report"]["sandbox"] == "bwrap":
-        assert "NOPE FileNotFoundError" in html or "NOPE" in html
-        cross = (graded["out"] / "feedback" / "crosskernel.html").read_text()
+        assert "NOPE FileNotFoundError" in text
+        cross = page_text((graded["out"] / "feedback" / "crosskernel.html").read_text())
         assert "RUNTIMES 1" in cross  # its own runtime directory only; the concurrent kernel's is not in its view
         assert "PROCS [1, 2" in cross  # its own PID namespace: only the sandbox's processes
     # No orphans: a kernel still running after its grading finished would have lost its runtime folder.
@@ -167,9 +174,10 @@ def test_outputs(graded):
     assert sorted(json.loads(l)["student"] for l in lines) == sorted(ROSTER)
     report = (out / "report.html").read_text()
     assert "data:image/png;base64" in report and "not-a-student.ipynb" in report and "Sandbox:" in report
+    assert "18 of 19 students handed in" in report and "Missing (1): absent" in report
     assert (out / "feedback" / "right.html").read_text().count("Feedback on") == 4
     assert "Total: 6 / 6" in (out / "feedback" / "right.md").read_text()
-    assert graded["report"]["not_on_roster"] == ["not-a-student"]
+    assert graded["report"]["not_on_roster"] == ["not-a-student.ipynb"]
 
 
 def test_a_rerun_resumes_without_regrading(graded, tmp_path):
@@ -213,13 +221,17 @@ def test_fallback_sandbox(graded, tmp_path):
     subs.mkdir()
     for sid in ("right", "sigint", "exit", "memory"):
         (subs / f"{sid}.ipynb").write_bytes((graded["subs"] / f"{sid}.ipynb").read_bytes())
-    r = grade_notebooks(subs, graded["paths"]["key"], tmp_path / "out", jobs=2, timeout=40, cell_timeout=3, sandbox=kind, progress=False)
+    with pytest.raises(ValueError, match="--allow-weak-sandbox"):
+        grade_notebooks(subs, graded["paths"]["key"], tmp_path / "out", sandbox=kind, progress=False)
+    r = grade_notebooks(subs, graded["paths"]["key"], tmp_path / "out", jobs=2, timeout=40, cell_timeout=3, sandbox=kind,
+                        progress=False, allow_weak_sandbox=True)
     rows = {x["student"]: x for x in r["rows"]}
     assert r["sandbox"] == kind
     assert rows["right"]["total"] == 6 and rows["right"]["status"] == "ok"
     assert rows["sigint"]["status"].startswith("cell") and rows["sigint"]["parts"]["p1_V_s"]["points"] > 0
     assert rows["exit"]["status"].startswith("the kernel exited") and rows["memory"]["total"] == 6
-    assert "fallback" in (tmp_path / "out" / "report.html").read_text()
+    report = (tmp_path / "out" / "report.html").read_text()
+    assert "WEAK fallback" in report and "--allow-weak-sandbox" in report
 
 
 def test_dask_local_cluster_takes_the_same_path(graded, tmp_path):

@@ -2,8 +2,8 @@
 
     DIR/students/<id>.ipynb     statement (Markdown, math, embedded figure), a parameters cell,
                                 one marked answer cell per part; ikin_api.py beside them
-    DIR/solutions/<id>.ipynb    answers and worked steps filled in, executed
-    DIR/key/key.json            what the grader needs (mode 0600, never in students/)
+    DIR/solutions/<id>.ipynb    answers and worked steps filled in, executed (folder 0700, files 0600)
+    DIR/key/key.json            what the grader needs (folder 0700, file 0600, never in students/)
 
 A workbook is built from the student view of each instance only: its parameters cell
 holds the given data, which never equals an asked part.
@@ -12,9 +12,12 @@ holds the given data, which never equals an asked part.
 from __future__ import annotations
 
 import base64
+import hashlib
 import json
 import os
 import re
+import sys
+from dataclasses import replace
 from importlib.resources import files
 from pathlib import Path
 
@@ -61,11 +64,17 @@ def _choices_md(slot) -> str:
     return "\n\n" + "\n".join(f"{c.number}. {inline_markdown(c.text)}" for c in slot.choices) if slot.choices else ""
 
 
-def workbook(spec: Spec, student: str, views, keys=None):
-    """A student's workbook from their student views; with ``keys`` (key views) the solution notebook."""
+def workbook(spec: Spec, student: str, views, keys=None, fingerprint: str | None = None):
+    """A student's workbook from their student views; with ``keys`` (key views) the solution notebook.
+
+    ``fingerprint`` (see :func:`fingerprint`) goes into the notebook's metadata, so the
+    grader can tell a workbook made for another version.
+    """
     solution = keys is not None
     nb = new_notebook()
     nb.metadata["kinegrade"] = {"assignment": spec.slug, "student": student, "solution": solution}
+    if fingerprint:
+        nb.metadata["kinegrade"]["fingerprint"] = fingerprint
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
     nb.cells.append(new_markdown_cell(render("markdown", "notebooks/intro.md.j2", title=spec.title, student=student).strip()))
     nb.cells.append(new_code_cell(IMPORTS))
@@ -98,59 +107,150 @@ def workbook(spec: Spec, student: str, views, keys=None):
     return nb
 
 
-def student_notebook(spec: Spec, student: str, instances):
+def student_notebook(spec: Spec, student: str, instances, fingerprint=None):
     """The workbook a student receives (from the student views of ``instances``)."""
-    return workbook(spec, student, [i.student_view() for i in instances])
+    return workbook(spec, student, [i.student_view() for i in instances], fingerprint=fingerprint)
 
 
-def solution_notebook(spec: Spec, student: str, instances):
+def solution_notebook(spec: Spec, student: str, instances, fingerprint=None):
     """The filled-in, worked solution of a student's workbook."""
-    return workbook(spec, student, [i.student_view() for i in instances], [i.key_view() for i in instances])
+    return workbook(spec, student, [i.student_view() for i in instances], [i.key_view() for i in instances],
+                    fingerprint=fingerprint)
 
 
-def key_record(spec: Spec, students, instances_by_student) -> dict:
-    """What the grader needs, per student: the instances and the variable of each part."""
-    return {"assignment": spec.slug, "title": spec.title, "roster": list(students), "students": {
-        sid: {"instances": [i.to_dict() for i in insts],
-              "variables": [[variable(k, p.name), k, p.name] for k, i in enumerate(insts) for p in i.parts]}
-        for sid, insts in instances_by_student.items()},
-        "problems": [{"id": p.id, "type": p.type, "title": p.title, "points": p.points} for p in spec.problems]}
+def fingerprint(assignment: str, student: str, instances) -> str:
+    """A short digest of one student's variant (assignment id, student, instances): which version a workbook is.
+
+    Examples
+    --------
+    >>> len(fingerprint("hw3", "ada", []))
+    20
+    """
+    body = json.dumps([assignment, student, [i.to_dict() for i in instances]], sort_keys=True, allow_nan=False)
+    return hashlib.sha256(body.encode()).hexdigest()[:20]
 
 
-def assign(spec: Spec, roster, out_dir, execute_solutions=True) -> dict:
-    """Write students/, solutions/ and key/ under ``out_dir``; return the paths."""
+def key_record(spec: Spec, students, instances_by_student, roster_rows=None) -> dict:
+    """What the grader needs, per student: the instances, the variable of each part, the fingerprint.
+
+    The roster's other columns (name, e-mail, ...) are kept for the gradebook.
+    """
+    rows = roster_rows or {}
+    fields = []
+    for r in rows.values():
+        fields += [c for c in r if c not in fields and c != "student"]
+    return {"assignment": spec.slug, "title": spec.title, "roster": list(students), "roster_fields": fields,
+            "roster_columns": {sid: {c: rows.get(sid, {}).get(c, "") for c in fields} for sid in students},
+            "students": {
+                sid: {"instances": [i.to_dict() for i in insts], "fingerprint": fingerprint(spec.slug, sid, insts),
+                      "variables": [[variable(k, p.name), k, p.name] for k, i in enumerate(insts) for p in i.parts]}
+                for sid, insts in instances_by_student.items()},
+            "problems": [{"id": p.id, "type": p.type, "title": p.title, "points": p.points} for p in spec.problems]}
+
+
+def example_secrets() -> set:
+    """The secrets of the example specs shipped with kinegrade (anyone can read them, so no course may use them)."""
+    from ..problems.spec import example_spec_path, load_spec
+
+    out = set()
+    for path in files("kinegrade.problems").joinpath("specs").iterdir():
+        if path.name.endswith(".toml"):
+            try:
+                out.add(load_spec(example_spec_path(path.name[:-5])).secret)
+            except ValueError:
+                pass
+    return out
+
+
+def _existing_key(keydir: Path):
+    path = keydir / "key.json"
+    if not path.exists():
+        return None
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+
+
+def assign(spec: Spec, roster, out_dir, execute_solutions=True, force=False, allow_example_secret=False,
+           progress=False) -> dict:
+    """Write students/, solutions/ and key/ under ``out_dir``; return the paths.
+
+    Parameters
+    ----------
+    roster : list of str, or dict
+        Student ids, or ids mapped to their roster rows (columns kept in the gradebook).
+    force : bool
+        Replace a key already in ``out_dir`` (students may hold workbooks made from it:
+        those are then reported as made for another version).
+    allow_example_secret : bool
+        Accept the secret of a shipped example spec (only for sample courses: anyone can
+        read it and regenerate every variant).
+    progress : bool
+        Print a progress bar on standard error.
+    """
     out = Path(out_dir)
+    roster_rows = dict(roster) if isinstance(roster, dict) else {}
     students = validate_ids(list(roster))
+    if not allow_example_secret and spec.secret in example_secrets():
+        raise ValueError("spec: its secret is the one in kinegrade's shipped example specs, which anyone can read "
+                         "(and with it regenerate every student's variant and the key); set your own with "
+                         "secret_file = \"...\" or secret_env = \"...\"")
+    keydir = out / "key"
+    old = _existing_key(keydir)
+    messages = []
+    if old is not None:
+        if not force:
+            n = len(old.get("roster", [])) if isinstance(old, dict) else 0
+            raise ValueError(f"--out: {str(out)!r} already holds a key (assignment {old.get('assignment')!r}, {n} students); "
+                             "students may already have its workbooks. Pass --force to replace it: workbooks made "
+                             "from the old key will then be graded as made for another version")
+        pinned = old.get("assignment") if isinstance(old, dict) else None
+        if pinned and not spec.explicit_id and pinned != spec.slug and isinstance(pinned, str):
+            spec = replace(spec, slug=pinned)  # the id pinned by the first assign keeps every variant
+            messages.append(f"kept the assignment id {pinned!r} of the existing key (the spec has no 'id'; "
+                            "its title changed), so every student keeps their variant")
+        messages.append(f"replaced the key in {keydir} (--force)")
     ikin = ikin_api()
     by_student = {}
-    for sid in students:
-        instances = instances_for(spec, sid)
-        by_student[sid] = instances
-        atomic_write(out / "students" / f"{sid}.ipynb", nbformat.writes(student_notebook(spec, sid, instances)))
-        sol = solution_notebook(spec, sid, instances)
-        if execute_solutions:
-            sol = _execute_trusted(sol, ikin)
-        atomic_write(out / "solutions" / f"{sid}.ipynb", nbformat.writes(sol))
-    atomic_write(out / "students" / "ikin_api.py", ikin)
-    atomic_write(out / "solutions" / "ikin_api.py", ikin)
-    keydir = out / "key"
+    for d, mode in (("students", 0o755), ("solutions", 0o700)):
+        (out / d).mkdir(parents=True, exist_ok=True)
+        os.chmod(out / d, mode)
     keydir.mkdir(parents=True, exist_ok=True)
     os.chmod(keydir, 0o700)
-    atomic_write(keydir / "key.json", json.dumps(key_record(spec, students, by_student), sort_keys=True, allow_nan=False) + "\n",
-                 mode=0o600)
+    for n, sid in enumerate(students, 1):
+        instances = instances_for(spec, sid)
+        by_student[sid] = instances
+        fp = fingerprint(spec.slug, sid, instances)
+        atomic_write(out / "students" / f"{sid}.ipynb", nbformat.writes(student_notebook(spec, sid, instances, fp)))
+        sol = solution_notebook(spec, sid, instances, fp)
+        if execute_solutions:
+            sol = _execute_trusted(sol, ikin)
+        atomic_write(out / "solutions" / f"{sid}.ipynb", nbformat.writes(sol), mode=0o600)
+        if progress:
+            bar = "#" * (30 * n // len(students))
+            print(f"\rassign [{bar:<30}] {n}/{len(students)}", end="", file=sys.stderr, flush=True)
+    if progress:
+        print(file=sys.stderr)
+    atomic_write(out / "students" / "ikin_api.py", ikin)
+    atomic_write(out / "solutions" / "ikin_api.py", ikin, mode=0o600)
+    atomic_write(keydir / "key.json", json.dumps(key_record(spec, students, by_student, roster_rows), sort_keys=True,
+                                                 allow_nan=False) + "\n", mode=0o600)
     atomic_write(keydir / "ikin_api.py", ikin, mode=0o600)
-    return {"students": out / "students", "solutions": out / "solutions", "key": keydir}
+    return {"students": out / "students", "solutions": out / "solutions", "key": keydir, "messages": messages}
 
 
 def _execute_trusted(nb, ikin: bytes):
-    """Run a solution notebook (our own code) with nbclient in a scratch folder."""
-    import tempfile
+    """Run a solution notebook (our own code) in a local kernel over IPC, quietly."""
+    from .kernel import Kernel
+    from .sandbox import Limits
 
-    from nbclient import NotebookClient
-
-    with tempfile.TemporaryDirectory() as tmp:
-        Path(tmp, "ikin_api.py").write_bytes(ikin)
-        NotebookClient(nb, timeout=120, kernel_name="python3", record_timing=False,
-                       resources={"metadata": {"path": tmp}}).execute()
+    with Kernel("local", Limits(cell_timeout=120, total_timeout=600), {"ikin_api.py": ikin}) as kernel:
+        for cell in nb.cells:
+            if cell.cell_type != "code":
+                continue
+            run = kernel.execute(cell.source)
+            cell.outputs = run.outputs
+            if run.status != "ok":
+                raise RuntimeError(f"a solution notebook failed to run ({run.status}: {run.error}); this is a bug in kinegrade")
     return nb
-

@@ -1,45 +1,44 @@
-"""Running untrusted notebook code: one kernel per notebook, in a sandbox, with limits.
+"""Where an untrusted kernel runs: the sandbox, its limits, its environment and its Python.
 
-Two sandboxes, detected at run time (:func:`detect_sandbox`):
+Sandboxes, detected at run time (:func:`detect_sandbox`):
 
-- ``bwrap``: bubblewrap gives the kernel a read-only view of the system
-  directories and the Python installation only, its scratch directory and a
-  private runtime directory (connection file and IPC sockets) read-write, a
-  private ``/tmp``, and its own PID, network, IPC and UTS namespaces. The key,
-  other submissions and our outputs are not in its view at all; there is no
-  network; when the sandbox ends every process in it ends.
-- ``rlimits`` (fallback): the kernel runs as an unprivileged uid of its own
-  (one per parallel slot) in a 0700 scratch directory, with a private network
-  namespace where ``unshare`` allows it. Files other users may read remain
-  readable, which the report says.
+- ``bwrap``: bubblewrap builds the kernel's file system from nothing: the system
+  directories and the kernel's Python installation read-only (the grader's own package
+  masked), a private runtime folder (connection file and IPC sockets), and size-limited
+  tmpfs mounts for its home, ``/tmp`` and ``/dev/shm``. It gets its own PID, network,
+  IPC and UTS namespaces, a seccomp filter against user namespaces
+  (:mod:`.seccomp`), and ends with every process in it.
+- ``rlimits-uid`` and ``rlimits`` (fallbacks, **weak**): a separate uid (or none) with a
+  private network namespace and ``/proc``, but the host's file system: whatever other
+  users may read stays readable, and the scratch folder has no quota. The grader refuses
+  them unless the instructor asks for them by name (``--allow-weak-sandbox``).
+- ``local``: no sandbox at all, for kinegrade's own notebooks (solutions), never a student's.
 
-Both apply ``prlimit`` limits (address space, CPU time, processes, file size),
-drop to the unprivileged uid (so the process limit applies), use the IPC
-transport (no TCP ports for another kernel to reach) and interrupt by message.
-Cells run through jupyter_client directly, polling with short timeouts and
-watching the kernel process, the cell deadline and the total deadline, so a
-dead or hung kernel never blocks the grader (nbclient can wait forever on a
-dead kernel, its issue #88). Outputs are capped.
+Every kind starts the kernel from an allow-listed environment (:func:`kernel_env`), never
+the grader's, under ``prlimit`` limits, as a uid leased for that kernel alone
+(:mod:`.uids`), in a control group of its own where one can be made (:mod:`.cgroups`).
 """
 
 from __future__ import annotations
 
+import json
 import os
-import queue
 import shutil
 import subprocess
 import sys
-import tempfile
-import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from functools import lru_cache
 
-SYSTEM_DIRS = ("/usr", "/lib", "/lib64", "/bin", "/sbin", "/etc")
-BASE_UID = 62000
+SYSTEM_DIRS = ("/usr", "/lib", "/lib64", "/lib32", "/bin", "/sbin", "/etc")
+WEAK = ("rlimits-uid", "rlimits")
+KINDS = ("bwrap", "rlimits-uid", "rlimits", "local")
+#: The student's home inside the bwrap sandbox (a size-limited tmpfs).
+HOME = "/home/student"
 
 
 @dataclass(frozen=True)
 class Limits:
-    """Per-notebook limits."""
+    """Per-notebook limits: time in seconds, sizes in bytes."""
 
     cell_timeout: float = 30.0
     total_timeout: float = 180.0
@@ -48,25 +47,120 @@ class Limits:
     processes: int = 64
     file_bytes: int = 100 * 1024 ** 2
     output_bytes: int = 1024 ** 2
+    home_bytes: int = 256 * 1024 ** 2
+    tmp_bytes: int = 256 * 1024 ** 2
+    shm_bytes: int = 64 * 1024 ** 2
+    message_bytes: int = 8 * 1024 ** 2
+    cpus: float = 1.0
 
 
-@dataclass
-class CellRun:
-    """The outcome of one cell."""
+@dataclass(frozen=True)
+class KernelPython:
+    """The interpreter kernels run with, and the directories it needs.
 
-    status: str  # "ok", "error", "timeout", "dead", "total-timeout"
-    outputs: list = field(default_factory=list)
-    error: str | None = None
-    truncated: bool = False
+    ``site_dirs`` are the ``site-packages`` folders on its ``sys.path`` (a ``.pth`` file
+    may add some outside its prefix).
+    """
+
+    executable: str
+    prefix: str
+    base_prefix: str
+    site_dirs: tuple
 
 
-def uid_can_run_python(uid: int) -> bool:
-    """Whether an unprivileged ``uid`` can start this Python (its prefix may sit in a 0700 home)."""
+_PROBE = ("import json, sys, numpy, ipykernel; print(json.dumps({'executable': sys.executable, 'prefix': sys.prefix, "
+          "'base_prefix': sys.base_prefix, 'path': sys.path}))")
+
+
+def _site_dirs(paths) -> tuple:
+    return tuple(p for p in paths if os.path.isabs(p) and os.path.basename(p) in ("site-packages", "dist-packages")
+                 and os.path.isdir(p))
+
+
+@lru_cache(maxsize=8)
+def kernel_python(executable: str | None = None) -> KernelPython:
+    """The kernel interpreter: ``executable`` (``--kernel-python``) or this one.
+
+    A dedicated environment with only what students need (numpy, scipy, ipykernel, ...)
+    is the best choice; this Python works too, with kinegrade itself masked.
+    """
+    if executable is None or os.path.realpath(executable) == os.path.realpath(sys.executable):
+        return KernelPython(sys.executable, sys.prefix, sys.base_prefix, _site_dirs(sys.path))
+    if not os.path.isfile(executable) or not os.access(executable, os.X_OK):
+        raise ValueError(f"--kernel-python: {executable!r} is not an executable file")
+    try:
+        r = subprocess.run([executable, "-I", "-c", _PROBE], capture_output=True, text=True, timeout=60, cwd="/",
+                           env=kernel_env("/tmp"))
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        raise ValueError(f"--kernel-python: {executable!r} could not be run ({type(exc).__name__})") from None
+    if r.returncode != 0:
+        raise ValueError(f"--kernel-python: {executable!r} cannot import numpy and ipykernel "
+                         "(install numpy, scipy and ipykernel into that environment)")
+    info = json.loads(r.stdout.strip().splitlines()[-1])
+    return KernelPython(executable, info["prefix"], info["base_prefix"], _site_dirs(info["path"]))
+
+
+def kernel_env(home: str, tmp: str = "/tmp") -> dict:
+    """The kernel's whole environment: an allow-list, nothing inherited from the grader.
+
+    Examples
+    --------
+    >>> sorted(kernel_env("/home/student"))[:4]
+    ['HOME', 'LANG', 'LC_ALL', 'MKL_NUM_THREADS']
+    """
+    return {"PATH": "/usr/local/bin:/usr/bin:/bin", "LANG": "C.UTF-8", "LC_ALL": "C.UTF-8", "HOME": home,
+            "TMPDIR": tmp, "MPLCONFIGDIR": f"{tmp}/matplotlib", "MPLBACKEND": "Agg", "TERM": "dumb",
+            "PYTHONDONTWRITEBYTECODE": "1", "PYTHONNOUSERSITE": "1", "PYTHONHASHSEED": "0",
+            "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+            "PYDEVD_DISABLE_FILE_VALIDATION": "1"}
+
+
+def _is_grader_entry(name: str) -> bool:
+    low = name.lower()
+    return low == "kinegrade" or low.startswith(("kinegrade-", "kinegrade.", "kinegrade_")) or \
+        (low.startswith("__editable__") and "kinegrade" in low)
+
+
+def grader_paths(python: KernelPython) -> list:
+    """Files and folders of kinegrade itself inside the kernel's view, to be masked.
+
+    The package (its code, templates and example specs with their shipped secret), its
+    metadata and any editable-install hook, in every site folder the kernel sees, and
+    this running copy's own folders where they lie inside a bound directory.
+    """
+    found = set()
+    for d in python.site_dirs:
+        try:
+            found |= {os.path.join(d, e.name) for e in os.scandir(d) if _is_grader_entry(e.name)}
+        except OSError:
+            pass
+    import kinegrade
+
+    roots = bound_dirs(python)
+    for p in list(kinegrade.__path__):
+        p = os.path.realpath(p)
+        if any(p == r or p.startswith(r + "/") for r in roots):
+            found.add(p)
+    return sorted(found)
+
+
+def bound_dirs(python: KernelPython) -> list:
+    """The host directories the bwrap sandbox shows read-only (no duplicates, no nested)."""
+    out = []
+    for p in SYSTEM_DIRS + (python.base_prefix, python.prefix) + python.site_dirs:
+        p = os.path.realpath(p) if p not in SYSTEM_DIRS else p
+        if os.path.exists(p) and not any(p == b or p.startswith(b + "/") for b in out):
+            out = [b for b in out if not b.startswith(p + "/")] + [p]
+    return out
+
+
+def uid_can_run_python(uid: int, python: KernelPython) -> bool:
+    """Whether an unprivileged ``uid`` can start the kernel Python (its prefix may sit in a 0700 home)."""
     if os.geteuid() != 0 or not shutil.which("setpriv"):
         return False
     try:
-        r = subprocess.run(["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", "--", sys.executable,
-                            "-c", "import ipykernel"], capture_output=True, timeout=30, cwd="/")
+        r = subprocess.run(["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", "--", python.executable,
+                            "-c", "import ipykernel"], capture_output=True, timeout=30, cwd="/", env=kernel_env("/tmp"))
         return r.returncode == 0
     except (OSError, subprocess.TimeoutExpired):
         return False
@@ -74,18 +168,26 @@ def uid_can_run_python(uid: int) -> bool:
 
 def describe_sandbox(kind: str) -> str:
     """One line for the report: what isolates the students' kernels."""
+    from .cgroups import cgroups_available
+
+    groups = ("a control group per kernel (processes, memory, one CPU)" if cgroups_available()
+              else "no control groups here: the per-uid process limit is what counts")
     if kind == "bwrap":
-        return ("bubblewrap: read-only system view, private scratch and /tmp, no network, own PID/IPC namespaces, "
-                "a separate uid per slot, rlimits (memory, CPU, processes, file size)")
+        return ("bubblewrap: a file system of the system folders and the kernel's Python only (kinegrade masked), "
+                "size-limited home, /tmp and /dev/shm, no network, own PID/IPC namespaces, no user namespaces "
+                f"(seccomp), an allow-listed environment, a uid per running kernel, rlimits, {groups}")
     if kind == "rlimits-uid":
-        return ("fallback (no bubblewrap): a separate unprivileged uid per slot, rlimits, a private network namespace; "
-                "files readable by other users stay readable")
-    return ("fallback (no bubblewrap, and this Python is not readable by an unprivileged user): the grader's own user "
-            "with rlimits and private PID/network namespaces where unshare allows; weaker isolation")
+        return ("WEAK fallback (no bubblewrap): a uid per running kernel, rlimits, private network namespace and /proc, "
+                f"{groups}; files other users may read stay readable and the scratch folder has no quota")
+    if kind == "rlimits":
+        return ("WEAK fallback (no bubblewrap, and the kernel Python is not readable by an unprivileged user): the "
+                "grader's own user with rlimits and private PID/network namespaces where unshare allows")
+    return "none (kinegrade's own notebooks only)"
 
 
-def detect_sandbox() -> str:
+def detect_sandbox(python: KernelPython | None = None) -> str:
     """``"bwrap"`` when bubblewrap works here; else ``"rlimits-uid"`` or ``"rlimits"`` (see :func:`describe_sandbox`)."""
+    python = python or kernel_python()
     bwrap = shutil.which("bwrap")
     if bwrap and os.geteuid() == 0:
         try:
@@ -95,7 +197,9 @@ def detect_sandbox() -> str:
                 return "bwrap"
         except (OSError, subprocess.TimeoutExpired):
             pass
-    return "rlimits-uid" if uid_can_run_python(BASE_UID) else "rlimits"
+    from .uids import BASE_UID
+
+    return "rlimits-uid" if uid_can_run_python(BASE_UID + 1, python) else "rlimits"
 
 
 def _parents(path, made):
@@ -109,169 +213,49 @@ def _parents(path, made):
     return out
 
 
-def sandbox_prefix(kind, scratch, runtime, uid, limits: Limits) -> list:
-    """The command prefix that starts the kernel inside the sandbox, limited, as ``uid``."""
+# Joins the control groups named before "--", opens the seccomp filter as fd 9 (if any), then runs the rest.
+_WRAPPER = ('f="$1"; shift; while [ "$1" != "--" ]; do echo $$ > "$1" || exit 97; shift; done; shift; '
+            'if [ -n "$f" ]; then exec 9<"$f" || exit 98; fi; exec "$@"')
+
+
+def sandbox_command(kind: str, python: KernelPython, *, runtime: str, home: str, uid: int, limits: Limits,
+                    files: dict, seccomp: str = "", cgroup_procs=()) -> list:
+    """The command that starts ``python -m ipykernel_launcher`` for one kernel, before its ``-f`` argument.
+
+    ``files`` maps names in the kernel's home to host files bound read-only there
+    (``ikin_api.py``); ``seccomp`` is the path of the filter program (bwrap only);
+    ``cgroup_procs`` are the control-group files the kernel joins.
+    """
+    if kind not in KINDS:
+        raise ValueError(f"sandbox: expected one of {KINDS}; got {kind!r}")
+    # env runs before the privilege drop: the uid may not be able to look the interpreter up by itself.
+    env = ["env", "-i", *[f"{k}={v}" for k, v in sorted(kernel_env(home, "/tmp" if kind == "bwrap" else home).items())]]
+    kernel = [python.executable, "-m", "ipykernel_launcher"]
+    wrapper = ["/bin/sh", "-c", _WRAPPER, "kinegrade-sandbox", seccomp if kind == "bwrap" else "", *cgroup_procs, "--"]
+    if kind == "local":
+        return wrapper + env + kernel
     limit = ["prlimit", f"--as={limits.memory_bytes}", f"--cpu={limits.cpu_seconds}",
              f"--nproc={limits.processes}", f"--fsize={limits.file_bytes}", "--"]
     drop = ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", "--"]
     if kind == "bwrap":
-        # The private /tmp first: everything bound after it stays visible, even under /tmp
-        # (a virtual environment in a checkout under /tmp, the scratch and runtime folders).
-        made, cmd, bound = set(), ["bwrap", "--tmpfs", "/tmp"], []
-        for p in SYSTEM_DIRS + (sys.base_prefix, sys.prefix):
-            if not os.path.exists(p) or any(p == b or p.startswith(b + "/") for b in bound):
-                continue
+        # The private /tmp first: whatever is bound after it stays visible, even under /tmp.
+        made, cmd = set(), ["bwrap", "--size", str(limits.tmp_bytes), "--perms", "1777", "--tmpfs", "/tmp"]
+        for p in bound_dirs(python):
             cmd += _parents(p, made) + ["--ro-bind", p, p]
-            bound.append(p)
-        for p in (scratch, runtime):
-            cmd += _parents(p, made) + ["--bind", p, p]
-        cmd += ["--proc", "/proc", "--dev", "/dev", "--unshare-pid", "--unshare-net", "--unshare-ipc", "--unshare-uts",
-                "--die-with-parent", "--new-session", "--chdir", scratch, "--setenv", "HOME", scratch,
-                "--setenv", "MPLCONFIGDIR", "/tmp", "--unsetenv", "JPY_PARENT_PID", "--"]
-        return cmd + limit + drop
+        for p in grader_paths(python):
+            cmd += ["--perms", "0700", "--tmpfs", p] if os.path.isdir(p) else ["--ro-bind", "/dev/null", p]
+        cmd += ["--dev", "/dev", "--proc", "/proc",
+                "--size", str(limits.shm_bytes), "--perms", "1777", "--tmpfs", "/dev/shm",
+                "--size", str(limits.home_bytes), "--perms", "1777", "--tmpfs", home]
+        for name, host in sorted(files.items()):
+            cmd += ["--ro-bind", host, f"{home}/{name}"]
+        cmd += _parents(runtime, made) + ["--bind", runtime, runtime]
+        cmd += ["--unshare-pid", "--unshare-net", "--unshare-ipc", "--unshare-uts", "--hostname", "sandbox",
+                "--die-with-parent", "--new-session", "--chdir", home]
+        if seccomp:
+            cmd += ["--seccomp", "9"]
+        return wrapper + cmd + ["--"] + env + limit + drop + kernel
     prefix = []
     if shutil.which("unshare") and os.geteuid() == 0:
-        prefix = ["unshare", "--net", "--pid", "--fork", "--kill-child", "--"]
-    return prefix + limit + (drop if kind == "rlimits-uid" else [])
-
-
-def _kernel_manager_class():
-    from jupyter_client import KernelManager
-
-    class SandboxKernelManager(KernelManager):
-        """A KernelManager whose kernel starts inside our sandbox, as the sandbox uid."""
-
-        sandbox_cmd: list = []
-        sandbox_uid: int = -1
-
-        def write_connection_file(self, **kwargs):
-            super().write_connection_file(**kwargs)
-            if self.sandbox_uid >= 0:
-                os.chown(self.connection_file, self.sandbox_uid, self.sandbox_uid)
-
-        def format_kernel_cmd(self, extra_arguments=None):
-            return list(self.sandbox_cmd) + super().format_kernel_cmd(extra_arguments)
-
-    return SandboxKernelManager
-
-
-class Kernel:
-    """One sandboxed kernel for one notebook; use as a context manager."""
-
-    def __init__(self, scratch, kind, uid, limits: Limits):
-        self.scratch, self.kind, self.uid, self.limits = scratch, kind, uid, limits
-        self.runtime = tempfile.mkdtemp(prefix="kg-runtime-")
-        self.started = time.monotonic()
-        self.km = self.kc = None
-        self.output_bytes = 0
-
-    def __enter__(self):
-        if self.kind == "rlimits":
-            self.uid = os.geteuid()  # no privilege drop possible (see describe_sandbox)
-        for d in (self.scratch, self.runtime):
-            os.chown(d, self.uid, self.uid)
-            os.chmod(d, 0o700)
-        cls = _kernel_manager_class()
-        env = {k: v for k, v in os.environ.items() if k not in ("JPY_PARENT_PID",) and not k.startswith("KINEGRADE")}
-        env.update({"HOME": self.scratch, "MPLCONFIGDIR": os.path.join(self.scratch, ".mpl"), "PYTHONDONTWRITEBYTECODE": "1"})
-        km = cls(kernel_name="python3", transport="ipc", ip=os.path.join(self.runtime, "k"),
-                 connection_file=os.path.join(self.runtime, "kernel.json"))
-        km.sandbox_cmd = sandbox_prefix(self.kind, self.scratch, self.runtime, self.uid, self.limits)
-        km.sandbox_uid = self.uid if self.kind != "rlimits" else -1
-        km.kernel_spec.interrupt_mode = "message"
-        km.kernel_spec.argv = [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"]
-        self.km = km
-        km.start_kernel(cwd=self.scratch, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                        stdin=subprocess.DEVNULL)
-        self.kc = km.client()
-        self.kc.start_channels()
-        self.kc.wait_for_ready(timeout=max(20.0, self.limits.cell_timeout))
-        return self
-
-    def alive(self) -> bool:
-        proc = getattr(self.km.provisioner, "process", None)
-        return proc is not None and proc.poll() is None
-
-    def exit_code(self):
-        proc = getattr(self.km.provisioner, "process", None)
-        return None if proc is None else proc.poll()
-
-    def execute(self, code: str, collect=True) -> CellRun:
-        """Run one cell with the cell and total deadlines; never blocks on a dead kernel."""
-        from nbformat.v4 import output_from_msg
-
-        limits = self.limits
-        try:
-            msg_id = self.kc.execute(code, store_history=True, allow_stdin=False, stop_on_error=False)
-        except Exception as exc:
-            self.kill()
-            return CellRun("dead", error=f"the kernel could not be reached ({type(exc).__name__})")
-        now = time.monotonic()
-        deadline = now + limits.cell_timeout
-        total_deadline = self.started + limits.total_timeout
-        interrupted_at = None
-        run = CellRun("ok")
-        while True:
-            now = time.monotonic()
-            if now > total_deadline:
-                self.kill()
-                run.status = "total-timeout"
-                return run
-            if not self.alive():
-                run.status = "dead"
-                return run
-            if now > deadline and interrupted_at is None:
-                interrupted_at = now
-                try:
-                    self.km.interrupt_kernel()
-                except Exception:
-                    pass
-            if interrupted_at is not None and now > interrupted_at + 2.0:
-                self.kill()
-                run.status = "timeout"
-                return run
-            try:
-                msg = self.kc.get_iopub_msg(timeout=0.1)
-            except queue.Empty:
-                continue
-            except Exception as exc:  # the kernel's messages are unreadable (e.g. it patched json.dumps)
-                self.kill()
-                run.status = "dead"
-                run.error = f"the kernel's messages could not be read ({type(exc).__name__})"
-                return run
-            if msg.get("parent_header", {}).get("msg_id") != msg_id:
-                continue
-            kind = msg["msg_type"]
-            if kind == "status" and msg["content"].get("execution_state") == "idle":
-                if interrupted_at is not None:
-                    run.status = "timeout"
-                return run
-            if kind == "error":
-                run.status = "error" if run.status == "ok" else run.status
-                run.error = f"{msg['content'].get('ename')}: {msg['content'].get('evalue')}"
-            if collect and kind in ("stream", "display_data", "execute_result", "error"):
-                size = len(str(msg["content"]))
-                if self.output_bytes + size > limits.output_bytes:
-                    run.truncated = True
-                    continue
-                self.output_bytes += size
-                try:
-                    run.outputs.append(output_from_msg(msg))
-                except ValueError:
-                    pass
-
-    def kill(self):
-        try:
-            self.km.shutdown_kernel(now=True)
-        except Exception:
-            pass
-
-    def __exit__(self, *exc):
-        try:
-            if self.kc is not None:
-                self.kc.stop_channels()
-        finally:
-            if self.km is not None:
-                self.kill()
-            shutil.rmtree(self.runtime, ignore_errors=True)
-        return False
+        prefix = ["unshare", "--net", "--pid", "--fork", "--kill-child", "--mount-proc", "--"]
+    return wrapper + prefix + env + limit + (drop if kind == "rlimits-uid" else []) + kernel

@@ -50,15 +50,20 @@ def inline_html(text: str, math=mathjax) -> str:
             out.append(math(s.text, True))
         elif s.kind == SpanKind.CODE:
             out.append(f"<code>{escape(s.text)}</code>")
-        elif s.kind == SpanKind.STRONG:
-            out.append(f"<strong>{escape(s.text)}</strong>")
+        elif s.kind == SpanKind.STRONG:  # may hold code or math (no further bold: its text has no '*')
+            out.append(f"<strong>{inline_html(s.text, math)}</strong>")
         else:
             out.append(f"<em>{escape(s.text)}</em>")
     return "".join(out)
 
 
-def markdown_html(md: str, math=mathjax) -> str:
+PL_TABLE = 'class="table table-sm table-bordered" style="width:auto"'
+
+
+def markdown_html(md: str, math=mathjax, table_attrs: str = PL_TABLE) -> str:
     """A statement (paragraphs, lists, tables, display math) as HTML.
+
+    ``table_attrs`` are the attributes of a ``<table>`` (our own constant markup, never a student's).
 
     Examples
     --------
@@ -75,7 +80,7 @@ def markdown_html(md: str, math=mathjax) -> str:
             out.append(f"<{tag}{start}>" + "".join(f"<li>{inline_html(item, math)}</li>" for item in b.body) + f"</{tag}>")
         elif b.kind == BlockKind.TABLE:
             head, *rows = b.body
-            table = ("<table class=\"table table-sm table-bordered\" style=\"width:auto\"><thead><tr>"
+            table = (f"<table {table_attrs}><thead><tr>"
                      + "".join(f"<th>{inline_html(c, math)}</th>" for c in head) + "</tr></thead><tbody>")
             table += "".join("<tr>" + "".join(f"<td>{inline_html(c, math)}</td>" for c in r) + "</tr>" for r in rows)
             out.append(table + "</tbody></table>")

@@ -1,0 +1,300 @@
+"""One kernel for one notebook, started in a sandbox (:mod:`.sandbox`) and talked to over IPC.
+
+Cells run through jupyter_client directly, polling with short timeouts and watching the
+kernel process, the cell deadline and the total deadline, so a dead or hung kernel never
+blocks the grader (nbclient can wait forever on a dead kernel, its issue #88). The parent
+owns every channel: ZeroMQ sockets whose message size is capped before anything is
+parsed, and no file the kernel could write for the parent to open. Outputs are capped.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import shutil
+import subprocess
+import tempfile
+import time
+from contextlib import ExitStack
+from dataclasses import dataclass, field
+
+from .cgroups import CgroupLimits, make_cgroup
+from .sandbox import HOME, KernelPython, Limits, kernel_python, sandbox_command
+from .seccomp import userns_filter
+from .untrusted import clean_text
+
+#: Messages queued per socket before ZeroMQ drops (with ``Limits.message_bytes``, bounds the parent's memory).
+RECEIVE_QUEUE = 32
+
+
+@dataclass
+class CellRun:
+    """The outcome of one cell (or one evaluation)."""
+
+    status: str  # "ok", "error", "timeout", "dead", "total-timeout"
+    outputs: list = field(default_factory=list)
+    error: str | None = None
+    truncated: bool = False
+    value: str | None = None
+    lost_output: bool = False
+
+
+def _kernel_manager_class():
+    from jupyter_client import KernelManager
+
+    class SandboxKernelManager(KernelManager):
+        """A KernelManager whose kernel starts inside our sandbox, as the sandbox uid."""
+
+        sandbox_cmd: list = []
+        sandbox_uid: int = -1
+
+        def write_connection_file(self, **kwargs):
+            super().write_connection_file(**kwargs)
+            if self.sandbox_uid >= 0:
+                os.chown(self.connection_file, self.sandbox_uid, self.sandbox_uid)
+
+        def format_kernel_cmd(self, extra_arguments=None):
+            return list(self.sandbox_cmd) + super().format_kernel_cmd(extra_arguments)
+
+    return SandboxKernelManager
+
+
+def _context(limits: Limits):
+    import zmq
+
+    ctx = zmq.Context()
+    ctx.setsockopt(zmq.MAXMSGSIZE, limits.message_bytes)  # a bigger message drops the connection, unread
+    ctx.setsockopt(zmq.RCVHWM, RECEIVE_QUEUE)
+    ctx.setsockopt(zmq.LINGER, 0)
+    return ctx
+
+
+class Kernel:
+    """One kernel; use as a context manager.
+
+    Parameters
+    ----------
+    kind : str
+        The sandbox (:data:`kinegrade.notebooks.sandbox.KINDS`); ``"local"`` only for our own notebooks.
+    limits : Limits
+    files : dict
+        Name -> bytes, put read-only in the kernel's working folder (``ikin_api.py``).
+    python : KernelPython, optional
+        The kernel interpreter (default: this one).
+    """
+
+    def __init__(self, kind: str, limits: Limits, files: dict | None = None, python: KernelPython | None = None):
+        self.kind, self.limits, self.files = kind, limits, dict(files or {})
+        self.python = python or kernel_python()
+        self.km = self.kc = self.ctx = None
+        self.output_bytes = 0
+        self.uid = os.geteuid()
+        self.cgroup = None
+        self._stack = ExitStack()
+
+    def __enter__(self):
+        try:
+            self._start()
+        except BaseException:
+            self.__exit__(None, None, None)
+            raise
+        return self
+
+    def _start(self):
+        from .uids import uid_lease
+
+        if self.kind in ("bwrap", "rlimits-uid"):
+            self.uid = self._stack.enter_context(uid_lease())
+            # The group's task cap sits above the uid's process limit: the sandbox's own helpers count in it.
+            self.cgroup = make_cgroup(f"kinegrade-{self.uid}", CgroupLimits(
+                self.limits.processes + 16, self.limits.memory_bytes, self.limits.cpus))
+            if self.cgroup is not None:
+                self._stack.callback(self.cgroup.close)
+        self.runtime = tempfile.mkdtemp(prefix="kg-runtime-")
+        self._stack.callback(shutil.rmtree, self.runtime, True)
+        host_files, seccomp = {}, ""
+        files_dir = tempfile.mkdtemp(prefix="kg-files-")  # root's, outside the sandbox's view
+        self._stack.callback(shutil.rmtree, files_dir, True)
+        for name, data in self.files.items():
+            path = os.path.join(files_dir, name)
+            with open(path, "wb") as fh:
+                fh.write(data)
+            os.chmod(path, 0o644)
+            host_files[name] = path
+        os.chmod(files_dir, 0o755)
+        if self.kind == "bwrap":
+            seccomp = os.path.join(files_dir, ".userns.bpf")
+            with open(seccomp, "wb") as fh:
+                fh.write(userns_filter())
+            home = HOME
+        elif self.kind == "local":
+            home = files_dir
+        else:
+            home = tempfile.mkdtemp(prefix="kg-scratch-")
+            self._stack.callback(shutil.rmtree, home, True)
+            for name, path in host_files.items():
+                shutil.copy(path, os.path.join(home, name))
+            os.chown(home, self.uid, self.uid)
+            os.chmod(home, 0o700)
+        os.chown(self.runtime, self.uid, self.uid)
+        os.chmod(self.runtime, 0o700)
+        cls = _kernel_manager_class()
+        self.ctx = _context(self.limits)
+        km = cls(kernel_name="python3", transport="ipc", ip=os.path.join(self.runtime, "k"), context=self.ctx,
+                 connection_file=os.path.join(self.runtime, "kernel.json"))
+        km.sandbox_cmd = sandbox_command(self.kind, self.python, runtime=self.runtime, home=home, uid=self.uid,
+                                         limits=self.limits, files=host_files, seccomp=seccomp,
+                                         cgroup_procs=self.cgroup.procs if self.cgroup else ())
+        km.sandbox_uid = self.uid if self.kind != "local" else -1
+        km.kernel_spec.interrupt_mode = "message"
+        km.kernel_spec.argv = ["-f", "{connection_file}"]
+        km.kernel_spec.env = {}
+        self.km = km
+        km.start_kernel(cwd=home if self.kind != "bwrap" else "/", env={"PATH": "/usr/local/bin:/usr/bin:/bin"}, stdout=subprocess.DEVNULL,
+                        stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL)
+        self.kc = km.client(context=self.ctx)
+        self.kc.start_channels()
+        self.kc.wait_for_ready(timeout=max(30.0, self.limits.cell_timeout))
+        if self.kind != "local":
+            # From here on the kernel can create nothing in the runtime folder (which is on the host's disk).
+            os.chown(self.runtime, 0, 0)
+            os.chmod(self.runtime, 0o711)
+            os.chown(km.connection_file, 0, 0)
+            os.chmod(km.connection_file, 0o600)
+        self.started = time.monotonic()
+
+    def alive(self) -> bool:
+        proc = getattr(self.km.provisioner, "process", None)
+        return proc is not None and proc.poll() is None
+
+    def exit_code(self):
+        proc = getattr(self.km.provisioner, "process", None)
+        return None if proc is None else proc.poll()
+
+    def _wait(self, msg_id, run: CellRun, collect: bool, reply: bool) -> CellRun:
+        """Follow one request to its end: the idle status (cells) or the shell reply (evaluations)."""
+        from nbformat.v4 import output_from_msg
+
+        limits = self.limits
+        deadline = time.monotonic() + limits.cell_timeout
+        total_deadline = self.started + limits.total_timeout
+        interrupted_at = replied_at = None
+        while True:
+            now = time.monotonic()
+            if now > total_deadline:
+                self.kill()
+                run.status = "total-timeout"
+                return run
+            if not self.alive():
+                run.status = "dead"
+                return run
+            if now > deadline and interrupted_at is None:
+                interrupted_at = now
+                try:
+                    self.km.interrupt_kernel()
+                except Exception:
+                    pass
+            if interrupted_at is not None and now > interrupted_at + 2.0:
+                self.kill()
+                run.status = "timeout"
+                return run
+            if not reply and replied_at is None and self._replied(msg_id):
+                replied_at = now
+            if replied_at is not None and now > replied_at + 1.0:
+                # The reply came, the idle status did not: output was dropped (a message over the size cap).
+                run.lost_output = True
+                if interrupted_at is not None:
+                    run.status = "timeout"
+                return run
+            try:
+                msg = (self.kc.get_shell_msg if reply else self.kc.get_iopub_msg)(timeout=0.1)
+            except queue.Empty:
+                continue
+            except Exception as exc:  # the kernel's messages are unreadable (e.g. it patched json.dumps)
+                self.kill()
+                run.status = "dead"
+                run.error = f"the kernel's messages could not be read ({type(exc).__name__})"
+                return run
+            if not isinstance(msg, dict) or not isinstance(msg.get("parent_header"), dict) \
+                    or msg["parent_header"].get("msg_id") != msg_id or not isinstance(msg.get("content"), dict):
+                continue
+            kind, content = msg.get("msg_type"), msg["content"]
+            if reply:
+                if kind == "execute_reply":
+                    if interrupted_at is not None:
+                        run.status = "timeout"
+                    expr = content.get("user_expressions")
+                    value = expr.get("kg") if isinstance(expr, dict) else None
+                    data = value.get("data") if isinstance(value, dict) else None
+                    text = data.get("text/plain") if isinstance(data, dict) else None
+                    run.value = text if isinstance(text, str) else None
+                    return run
+                continue
+            if kind == "status" and content.get("execution_state") == "idle":
+                if interrupted_at is not None:
+                    run.status = "timeout"
+                return run
+            if kind == "error":
+                run.status = "error" if run.status == "ok" else run.status
+                run.error = clean_text(f"{content.get('ename')}: {content.get('evalue')}", 500)
+            if collect and kind in ("stream", "display_data", "execute_result", "error"):
+                size = len(str(content))
+                if self.output_bytes + size > limits.output_bytes:
+                    run.truncated = True
+                    continue
+                self.output_bytes += size
+                try:
+                    run.outputs.append(output_from_msg(msg))
+                except Exception:
+                    pass
+
+    def _replied(self, msg_id) -> bool:
+        """Whether the shell reply to ``msg_id`` has come (other replies on the way are dropped)."""
+        while True:
+            try:
+                msg = self.kc.get_shell_msg(timeout=0)
+            except queue.Empty:
+                return False
+            except Exception:
+                return False
+            if isinstance(msg, dict) and isinstance(msg.get("parent_header"), dict) \
+                    and msg["parent_header"].get("msg_id") == msg_id:
+                return True
+
+    def execute(self, code: str, collect: bool = True) -> CellRun:
+        """Run one cell with the cell and total deadlines; never blocks on a dead kernel."""
+        try:
+            msg_id = self.kc.execute(code, store_history=True, allow_stdin=False, stop_on_error=False)
+        except Exception as exc:
+            self.kill()
+            return CellRun("dead", error=f"the kernel could not be reached ({type(exc).__name__})")
+        return self._wait(msg_id, CellRun("ok"), collect, reply=False)
+
+    def evaluate(self, expression: str) -> CellRun:
+        """Evaluate ``expression`` silently; its text form comes back on the shell channel (``.value``)."""
+        try:
+            msg_id = self.kc.execute("", silent=True, store_history=False, allow_stdin=False,
+                                     user_expressions={"kg": expression})
+        except Exception as exc:
+            self.kill()
+            return CellRun("dead", error=f"the kernel could not be reached ({type(exc).__name__})")
+        return self._wait(msg_id, CellRun("ok"), False, reply=True)
+
+    def kill(self):
+        try:
+            self.km.shutdown_kernel(now=True)
+        except Exception:
+            pass
+
+    def __exit__(self, *exc):
+        try:
+            if self.kc is not None:
+                self.kc.stop_channels()
+        except Exception:
+            pass
+        if self.km is not None:
+            self.kill()
+        if self.ctx is not None:
+            self.ctx.destroy(linger=0)
+        self._stack.close()
+        return False
