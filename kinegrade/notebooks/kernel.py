@@ -101,19 +101,21 @@ class Kernel:
         return self
 
     def _start(self):
-        from .uids import uid_lease
+        from .uids import uid_lease, work_dir
 
+        where = None
         if self.kind in ("bwrap", "rlimits-uid"):
             self.uid = self._stack.enter_context(uid_lease())
+            where = work_dir(self.uid)
             # The group's task cap sits above the uid's process limit: the sandbox's own helpers count in it.
             self.cgroup = make_cgroup(f"kinegrade-{self.uid}", CgroupLimits(
                 self.limits.processes + 16, self.limits.memory_bytes, self.limits.cpus))
             if self.cgroup is not None:
                 self._stack.callback(self.cgroup.close)
-        self.runtime = tempfile.mkdtemp(prefix="kg-runtime-")
+        self.runtime = tempfile.mkdtemp(prefix="kg-runtime-", dir=where)
         self._stack.callback(shutil.rmtree, self.runtime, True)
         host_files, seccomp = {}, ""
-        files_dir = tempfile.mkdtemp(prefix="kg-files-")  # root's, outside the sandbox's view
+        files_dir = tempfile.mkdtemp(prefix="kg-files-", dir=where)  # root's, outside the sandbox's view
         self._stack.callback(shutil.rmtree, files_dir, True)
         for name, data in self.files.items():
             path = os.path.join(files_dir, name)
@@ -130,7 +132,7 @@ class Kernel:
         elif self.kind == "local":
             home = files_dir
         else:
-            home = tempfile.mkdtemp(prefix="kg-scratch-")
+            home = tempfile.mkdtemp(prefix="kg-scratch-", dir=where)
             self._stack.callback(shutil.rmtree, home, True)
             for name, path in host_files.items():
                 shutil.copy(path, os.path.join(home, name))

@@ -19,6 +19,9 @@ from pathlib import Path
 BASE_UID = 62000
 UID_COUNT = 1000
 LEASES = Path("/tmp/kinegrade-uids")
+#: Per-uid working folders (runtime folders, read-only files): emptied whenever the uid is leased,
+#: so what a killed grader left behind goes with the next lease.
+WORK = Path("/tmp/kinegrade-run")
 
 
 def processes_of(uid: int) -> list:
@@ -48,6 +51,27 @@ def _leases_dir() -> Path:
     return LEASES
 
 
+def work_dir(uid: int) -> Path:
+    """The working folder of ``uid``'s kernels (root's, mode 0711), emptied of what earlier leases left."""
+    for d in (WORK, WORK / str(uid)):
+        d.mkdir(mode=0o711, exist_ok=True)
+        st = d.lstat()
+        if d.is_symlink() or st.st_uid != os.geteuid():
+            raise RuntimeError(f"{d} is not a folder owned by this user")
+        os.chmod(d, 0o711)
+    return WORK / str(uid)
+
+
+def _empty(folder: Path) -> None:
+    import shutil
+
+    for entry in folder.iterdir():
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry, ignore_errors=True)
+        else:
+            entry.unlink(missing_ok=True)
+
+
 @contextmanager
 def uid_lease():
     """Hold a free sandbox uid for the block; yields the uid.
@@ -69,6 +93,7 @@ def uid_lease():
                     os.kill(pid, signal.SIGKILL)
                 except OSError:
                     pass
+            _empty(work_dir(uid))
             yield uid
         finally:
             os.close(fd)  # releases the lock
