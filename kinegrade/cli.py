@@ -120,6 +120,23 @@ def _cmd_generate(args):
     return 0
 
 
+def _cmd_fairness(args):
+    from .problems import problem_type, types
+    from .problems.fairness import fairness
+
+    if args.seeds < 1:
+        raise ValueError(f"--seeds: expected a positive integer; got {args.seeds}")
+    chosen = args.type or types()
+    for t in chosen:
+        problem_type(t)
+    if args.option and len(chosen) != 1:
+        raise ValueError("--option: give exactly one TYPE with --option (options differ between types)")
+    options = dict(_option_value(chosen[0], o) for o in args.option) if args.option else {}
+    for t in chosen:
+        print("\n".join(fairness(t, args.seeds, **options).lines()))
+    return 0
+
+
 def _cmd_demo(args):
     from pathlib import Path
 
@@ -309,6 +326,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--option", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--json", action="store_true", help="instances as a JSON list (the answer key); default: Markdown")
     p.set_defaults(func=_cmd_generate)
+
+    p = sub.add_parser("fairness", help="how alike the variants of each type are (redraw rules, layouts, answer spreads)")
+    p.add_argument("type", nargs="*", metavar="TYPE", help="problem types (default: all)")
+    p.add_argument("--seeds", type=int, default=200, help="variants per type (seeds 0..N-1)")
+    p.add_argument("--option", action="append", default=[], metavar="KEY=VALUE")
+    p.set_defaults(func=_cmd_fairness)
 
     p = sub.add_parser("grade-answers", help="grade typed answers against a key written by generate --json")
     p.add_argument("key", metavar="KEY.json")

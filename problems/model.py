@@ -571,8 +571,12 @@ def tolerance_for(kind, answer) -> Tolerance:
 
 
 def part(name, prompt, kind, answer, mistakes=(), points=1.0, **kw) -> Part:
-    """A :class:`Part` with the default tolerance of its kind; ``None`` mistakes are dropped."""
+    """A :class:`Part` with the default tolerance of its kind; ``None`` mistakes are dropped.
+
+    Floating-point noise in the key (|x| < 1e-12, a determinant that is 2e-16) is written as the 0 it is.
+    """
     answer = np.asarray(answer, dtype=float)
+    answer = np.where(np.abs(answer) < 1e-12, 0.0, answer) + 0.0
     if answer.ndim == 1:
         answer = column(answer)
     elif answer.ndim == 0:

@@ -2,10 +2,20 @@
 
 from __future__ import annotations
 
-from .registry import Option
-from .robots import ALIASES, Robot, general_robot, hand_robot, named_robot, random_dh_robot
+import numpy as np
+
+from ..reference import jacobian_space
+from .registry import IllPosed, Option
+from .robots import ALIASES, Robot, general_robot, hand_robot, named_robot, random_dh_robot, robot_from_dh
+
+#: The smallest σ_min/σ_max of the Jacobian at Newton–Raphson's start θ⁰ (and at the solution): below it
+#: the first step is dominated by a near-singular direction (its size is bounded separately).
+CONDITION_BOUND = 0.01
 
 HAND = Option(True, (True, False), help="hand-solvable numbers (axis-aligned, integers)")
+
+#: Jacobians of one joint are its screw: those problems need two or more.
+JACOBIAN_N = Option(3, (2, 3, 4, 5, 6, 7), kind=int, help="number of joints when no pattern is given")
 
 POE_ROBOTS = ("random", "general", "lecture-rrp", "lecture-prpr", "lecture-ik-6r")
 ROBOT_OPTIONS = {
@@ -16,30 +26,79 @@ ROBOT_OPTIONS = {
 }
 
 
+def rank_needed(n: int) -> int:
+    """The rank of an independent set of n screws in se(3): min(n, 6)."""
+    return min(int(n), 6)
+
+
+def require_independent_axes(rb: Robot) -> None:
+    """Redraw a random robot whose screw axes are dependent (two revolute joints on one line,
+    parallel prismatic joints, ...): its Jacobian repeats a column at every pose."""
+    if np.linalg.matrix_rank(rb.screws_space(), tol=1e-9) < rank_needed(rb.n):
+        raise IllPosed("dependent screw axes (the Jacobian would repeat a column)")
+
+
+def require_conditioned(J, what: str, bound: float = CONDITION_BOUND) -> None:
+    """Redraw when the Jacobian ``J`` (6×n) is singular or has σ_min/σ_max below ``bound``."""
+    s = np.linalg.svd(np.asarray(J, dtype=float), compute_uv=False)
+    k = rank_needed(J.shape[1])
+    if s[0] == 0 or s[k - 1] / s[0] < bound:
+        raise IllPosed(f"singular or ill-conditioned Jacobian at {what} (σ_min/σ_max < {bound:g})")
+
+
 def pick_robot(rng, robot, joints, n) -> tuple:
-    """(robot, hand): a random hand-solvable or general robot, or a named one."""
+    """(robot, hand): a random hand-solvable or general robot (independent axes), or a named one."""
     if robot == "random":
-        return hand_robot(rng, joints or None, n), True
-    if robot == "general":
-        return general_robot(rng, joints or None, n), False
-    return named_robot(robot), True
+        rb, hand = hand_robot(rng, joints or None, n), True
+    elif robot == "general":
+        rb, hand = general_robot(rng, joints or None, n), False
+    else:  # the lecture's own robots, as the decks draw them (the RRP robot's joints 1 and 2 are coaxial)
+        return named_robot(robot), True
+    require_independent_axes(rb)
+    return rb, hand
+
+
+def is_random(robot: str) -> bool:
+    """Whether ``robot`` is drawn at random (the fairness rules apply) rather than a named robot."""
+    return robot in ("random", "general")
 
 
 DH_ROBOTS = ("random", "planar-2r", "planar-3r", "puma-560", "ur5", "stanford", "scara")
 DH_OPTIONS = {
     "robot": Option("random", DH_ROBOTS),
-    "convention": Option("standard", ("standard", "modified")),
+    "convention": Option("auto", ("auto", "standard", "modified"),
+                         help="the convention of the table shown: auto is standard for random tables and a named robot's "
+                              "published one (the PUMA's is modified); a named robot's table is converted when asked"),
     "joints": Option("", kind=str, help="joint pattern such as RRP (random tables only)"),
     "n": Option(3, (1, 2, 3, 4, 5, 6), kind=int),
     "hand": Option(True, (True, False)),
 }
 
 
+def with_convention(rb: Robot, convention: str) -> Robot:
+    """The named robot ``rb`` described in ``convention`` (``"auto"``: as published): the table is
+    converted, with the same tool pose at every joint vector (a fixed tool transform where needed)."""
+    if convention in ("auto", rb.convention):
+        return rb
+    limits = np.array([j.limits for j in rb.joints]) if all(j.limits is not None for j in rb.joints) else None
+    return robot_from_dh(rb.name, rb.chain.with_convention(convention), limits, rb.link_lengths)
+
+
+def require_generic_rank(rb: Robot, rng, tries: int = 3) -> None:
+    """Redraw an arm whose Jacobian is rank-deficient at generic joint values (coaxial or degenerate links)."""
+    S = rb.screws_space()
+    for _ in range(tries):
+        q = rng.uniform(-np.pi, np.pi, rb.n)
+        if np.linalg.matrix_rank(jacobian_space(S, q), tol=1e-8) == rank_needed(rb.n):
+            return
+    raise IllPosed("a degenerate arm (coaxial or dependent joints at every pose)")
+
+
 def pick_dh_robot(rng, robot, convention, joints, n, hand) -> Robot:
-    """A random DH table, or a named DH robot."""
+    """A random DH table (``"auto"``: standard), or a named DH robot in the convention asked."""
     if robot == "random":
-        return random_dh_robot(rng, joints or None, n, convention, hand)
-    return named_robot(robot)
+        return random_dh_robot(rng, joints or None, n, "standard" if convention == "auto" else convention, hand)
+    return with_convention(named_robot(robot), convention)
 
 
 def robot_given(rb: Robot, screws=("S",), home=True) -> dict:

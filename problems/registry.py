@@ -19,7 +19,7 @@ import numpy as np
 from .mistakes import implicit_mistakes
 from .model import Figure, Instance, Kind, Part
 
-MAX_DRAWS = 200
+MAX_DRAWS = 1000
 
 
 class IllPosed(Exception):
@@ -143,6 +143,18 @@ def generate(type_id: str, seed: int, **options) -> Instance:
     >>> generate("poe-fk", 3).to_json() == inst.to_json()
     True
     """
+    return generate_with_reasons(type_id, seed, **options)[0]
+
+
+def generate_with_reasons(type_id: str, seed: int, **options) -> tuple:
+    """(instance, reasons): :func:`generate`, and why each rejected draw before it was redrawn.
+
+    Examples
+    --------
+    >>> inst, reasons = generate_with_reasons("ik-planar-2r", 0)
+    >>> inst.type, all(isinstance(r, str) for r in reasons)
+    ('ik-planar-2r', True)
+    """
     pt = problem_type(type_id)
     seed = _as_seed(seed)
     opts = resolve_options(type_id, options)
@@ -164,9 +176,9 @@ def generate(type_id: str, seed: int, **options) -> Instance:
                 except IllPosed:
                     fallback = None
                     continue
-                return _instance(pt, type_id, seed, opts, draft)
+                return _instance(pt, type_id, seed, opts, draft), reasons
             continue
-        return _instance(pt, type_id, seed, opts, draft)
+        return _instance(pt, type_id, seed, opts, draft), reasons
     common = max(set(reasons), key=reasons.count)
     raise ValueError(f"{type_id}: no well-posed variant in {MAX_DRAWS} draws with options {opts} (most often: {common})")
 

@@ -491,6 +491,32 @@ def nice_theta(rng, robot: Robot, hand=True) -> np.ndarray:
     raise RuntimeError("could not draw a non-zero pose")  # pragma: no cover
 
 
+#: Directions (cos, sin) with exact short decimals: the quarter turns and the 3-4-5 triangle's angles.
+EXACT_DIRECTIONS = tuple(sorted({(c, s) for c, s in ((1, 0), (0, 1), (0.6, 0.8), (0.8, 0.6))
+                                 for c, s in ((c, s), (-c, s), (c, -s), (-c, -s))}))
+
+
+def exact_angles(rng, k) -> np.ndarray:
+    """``k`` angles whose cosine and sine are exact short decimals (0, ±1, ±0.6, ±0.8), as radians.
+
+    Sums and differences of them have exact cosines and sines too (0.36, 0.48, 0.28, 0.96, ...),
+    so the tip of a planar arm at such angles lies at exact coordinates.
+
+    Examples
+    --------
+    >>> a = exact_angles(np.random.default_rng(0), 3)
+    >>> bool(np.all(np.abs(np.round(np.cos(a), 12) * 10 % 2 - np.round(np.cos(a) * 10 % 2, 12)) < 1e-9))
+    True
+    """
+    picks = rng.integers(len(EXACT_DIRECTIONS), size=k)
+    return np.array([np.arctan2(EXACT_DIRECTIONS[i][1], EXACT_DIRECTIONS[i][0]) for i in picks]) + 0.0
+
+
+def exact_point(x) -> float:
+    """A coordinate computed from exact data, with its floating-point noise removed (12 decimals)."""
+    return float(np.round(x, 12)) + 0.0
+
+
 def nice_link_lengths(rng, k) -> tuple:
     """``k`` link lengths for planar arms, each 0.5, 1, 1.5 or 2."""
     return tuple(float(x) for x in rng.choice([0.5, 1.0, 1.5, 2.0], k))

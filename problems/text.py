@@ -22,6 +22,10 @@ import numpy as np
 
 CONVENTION_NOTE = "Twists and screws are written $[\\omega; v]$ (angular part first); vectors are columns."
 
+#: Decimals of given data in statements: every given number is exact at this many (tested), so what a
+#: statement prints is exactly what the key is computed from. Computed values (steps, keys) show 4.
+GIVEN_DIGITS = 6
+
 
 class BlockKind(StrEnum):
     PARAGRAPH = "p"
@@ -183,6 +187,26 @@ def degrees(angle, digits=2) -> str:
     return f"{num(np.degrees(angle), digits)}^\\circ"
 
 
+def radians(angle) -> str:
+    """An angle in radians as LaTeX: a multiple of π/12 exactly (a fraction of π), else its decimals.
+
+    Examples
+    --------
+    >>> radians(np.pi / 2), radians(-np.pi / 4), radians(2 * np.pi / 3), radians(0.5)
+    ('\\\\frac{\\\\pi}{2}', '-\\\\frac{\\\\pi}{4}', '\\\\frac{2\\\\pi}{3}', '0.5')
+    """
+    from fractions import Fraction
+
+    k = float(angle) * 12 / np.pi
+    if abs(k - round(k)) > 1e-9 or round(k) == 0:
+        return num(angle, GIVEN_DIGITS)
+    f = Fraction(int(round(k)), 12)
+    sign = "-" if f < 0 else ""
+    top = abs(f.numerator)
+    head = "\\pi" if top == 1 else f"{top}\\pi"
+    return f"{sign}{head}" if f.denominator == 1 else f"{sign}\\frac{{{head}}}{{{f.denominator}}}"
+
+
 # --- robots and tables ---------------------------------------------------------------------------
 
 def robot_text(robot) -> str:
@@ -190,16 +214,17 @@ def robot_text(robot) -> str:
     lines = []
     for i, j in enumerate(robot.joints, 1):
         if j.type == "R":
-            pitch = f", pitch $h = {num(j.pitch)}$" if j.pitch else ""
-            lines.append(f"- Joint {i}: revolute about $\\hat s_{i} = {row(j.axis)}$ through $q_{i} = {row(j.point)}${pitch}")
+            pitch = f", pitch $h = {num(j.pitch, GIVEN_DIGITS)}$" if j.pitch else ""
+            lines.append(f"- Joint {i}: revolute about $\\hat s_{i} = {row(j.axis, GIVEN_DIGITS)}$ through "
+                         f"$q_{i} = {row(j.point, GIVEN_DIGITS)}${pitch}")
         else:
-            lines.append(f"- Joint {i}: prismatic along $\\hat s_{i} = {row(j.axis)}$")
+            lines.append(f"- Joint {i}: prismatic along $\\hat s_{i} = {row(j.axis, GIVEN_DIGITS)}$")
     return "\n".join(lines)
 
 
 def home_text(robot) -> str:
     """The home pose M as a sentence with display math."""
-    return f"At the home position ($\\theta = 0$) the tool frame is\n\n$$M = {tex(robot.M)}$$"
+    return f"At the home position ($\\theta = 0$) the tool frame is\n\n$$M = {tex(robot.M, GIVEN_DIGITS)}$$"
 
 
 def angles_text(q, joints=None, symbol="\\theta") -> str:
@@ -211,7 +236,7 @@ def angles_text(q, joints=None, symbol="\\theta") -> str:
     '$\\\\theta_1 = 90^\\\\circ,\\\\ d_2 = 0.3$'
     """
     joints = joints or "R" * len(q)
-    items = [f"{symbol}_{i + 1} = {degrees(v)}" if k == "R" else f"d_{i + 1} = {num(v)}"
+    items = [f"{symbol}_{i + 1} = {degrees(v)}" if k == "R" else f"d_{i + 1} = {num(v, GIVEN_DIGITS)}"
              for i, (k, v) in enumerate(zip(joints, np.asarray(q, dtype=float)))]
     return "$" + ",\\ ".join(items) + "$"
 
@@ -229,6 +254,10 @@ def dh_text(chain) -> str:
         al_s = f"${degrees(al)}$"
         th_c = f"${degrees(th)}$"
         theta_s = f"$\\theta_{i}$" if kind == "R" and th == 0 else (f"$\\theta_{i}$ + {th_c}" if kind == "R" else th_c)
-        d_s = f"$d_{i}$" if kind == "P" and d == 0 else (f"$d_{i}$ + {num(d)}" if kind == "P" else num(d))
-        rows.append(f"| {i} | {num(a)} | {al_s} | {d_s} | {theta_s} |")
-    return f"DH table, {name} convention:\n\n" + "\n".join(rows)
+        d_s = f"$d_{i}$" if kind == "P" and d == 0 else (f"$d_{i}$ + {num(d, GIVEN_DIGITS)}" if kind == "P" else num(d, GIVEN_DIGITS))
+        rows.append(f"| {i} | {num(a, GIVEN_DIGITS)} | {al_s} | {d_s} | {theta_s} |")
+    text = f"DH table, {name} convention:\n\n" + "\n".join(rows)
+    if chain.tool is not None:
+        text += (f"\n\nThe tool frame is fixed to frame {len(chain.joints)} by "
+                 f"$$T_{{tool}} = {tex(chain.tool, GIVEN_DIGITS)}$$")
+    return text

@@ -205,6 +205,15 @@ def _batch_exp(w, v, theta):
     return R, p
 
 
+def _cross(a, b):
+    """Row-wise cross products of (N, 3) arrays (numpy's generic ``cross`` is several times slower)."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
 def _batch_fk_jacobian(S, thetas, with_jacobian):
     """(R, p) of e^{[S1]θ1}⋯e^{[Sn]θn} over the batch, and J_s if asked."""
     N, n = thetas.shape
@@ -215,7 +224,7 @@ def _batch_fk_jacobian(S, thetas, with_jacobian):
         if with_jacobian:
             w = R @ S[:3, i]
             J[:, :3, i] = w
-            J[:, 3:, i] = np.cross(p, w) + R @ S[3:, i]
+            J[:, 3:, i] = _cross(p, w) + R @ S[3:, i]
         Ri, pi = _batch_exp(S[:3, i], S[3:, i], thetas[:, i])
         p = np.einsum("nij,nj->ni", R, pi) + p
         R = R @ Ri

@@ -1,9 +1,18 @@
-"""Every problem type over 1000 seeds: no error, well-posed, and each answer re-derived independently.
+"""Every problem type and option set over many seeds: no error, well-posed, fair, and each answer
+re-derived independently.
 
 Each check starts from the given data, what the student receives, and never calls the
 generator's own computation: modern_robotics for PoE quantities, elementary rotation and
 translation matrices for DH, finite differences for Jacobians and velocities, closed forms
-from the lectures, brute force.
+from the lectures, brute force, many-start numerical IK (modern_robotics' IKinSpace) for
+solution sets. Beside the answers, every variant is checked for fairness: independent screw
+axes where dependence is not the point, a well-conditioned Newton–Raphson start, complete
+solution sets, one part layout per type and option set, given data that is exactly what the
+statement prints, and keys that reproduce exact data exactly.
+
+Default options run over ``KINEGRADE_STRESS_SEEDS`` seeds (100), every other option set over
+``KINEGRADE_STRESS_OPTION_SEEDS`` (a fifth of them, at least 20); ``.ci/run`` sets 1000, so defaults
+get 1000 there and every other set 200. Set both to 1000 for the full fairness run.
 """
 
 import json
@@ -15,7 +24,9 @@ import pytest
 from kinegrade import problems
 from kinegrade.problems.registry import Draft, check_draft as assert_well_posed
 
-SEEDS = range(int(__import__("os").environ.get("KINEGRADE_STRESS_SEEDS", "200")))
+N_SEEDS = int(__import__("os").environ.get("KINEGRADE_STRESS_SEEDS", "100"))
+#: Seeds for every option set other than the defaults (a fifth of N_SEEDS, at least 20, unless set).
+N_OPTION_SEEDS = int(__import__("os").environ.get("KINEGRADE_STRESS_OPTION_SEEDS", max(20, N_SEEDS // 5)))
 
 
 def rot_x(t):
@@ -100,8 +111,9 @@ def check_screw_motion(i, p):
 
 def check_matrix_log(i, p):
     S, t = ans(i, "S").ravel(), ans(i, "theta")[0, 0]
-    assert close(mr.MatrixExp6(mr.VecTose3(S * t)), np.array(p["T"]), 2e-4)
-    assert t <= np.pi
+    exact = i.options["hand"]  # exact data: the key reproduces the printed T exactly (no rounding residue)
+    assert close(mr.MatrixExp6(mr.VecTose3(S * t)), np.array(p["T"]), 1e-9 if exact else 2e-4)
+    assert t <= np.pi or i.options["case"] == "translation"
 
 
 def check_adjoint_twist(i, p):
@@ -121,8 +133,25 @@ def check_poe_home(i, p):
     assert set(np.abs(M[:3, :3]).ravel()) <= {0.0, 1.0}
 
 
+def independent_axes(S, inst=None):
+    """Fairness: no two screw axes dependent (the Jacobian would repeat a column at every pose), for
+    random robots (the lecture's named robots are as the decks draw them)."""
+    if inst is not None and inst.options.get("robot") not in ("random", "general"):
+        return
+    S = np.asarray(S, float)
+    assert np.linalg.matrix_rank(S, tol=1e-9) == min(S.shape[1], 6), "dependent screw axes"
+
+
+def full_rank_at(S, theta, inst=None):
+    if inst is not None and inst.options.get("robot") not in ("random", "general"):
+        return
+    J = mr.JacobianSpace(np.asarray(S, float), np.asarray(theta, float))
+    assert np.linalg.matrix_rank(J, tol=1e-6) == min(J.shape[1], 6), "a singular Jacobian at the asked pose"
+
+
 def check_poe_screws(i, p):
     S, M = robot_poe(p)
+    independent_axes(S, i)
     assert close(ans(i, "S"), S)
     assert close(ans(i, "B"), mr.Adjoint(mr.TransInv(M)) @ S)
     q = np.linspace(-1, 1, S.shape[1])
@@ -131,6 +160,7 @@ def check_poe_screws(i, p):
 
 def check_poe_fk(i, p):
     th = np.array(p["theta"])
+    independent_axes(p["S"] if "S" in p else p["B"], i)
     if "B" in p:
         assert close(ans(i, "T_sb"), mr.FKinBody(np.array(p["M"]), np.array(p["B"]), th))
     else:
@@ -140,17 +170,23 @@ def check_poe_fk(i, p):
 
 def check_jacobian_space(i, p):
     S, M = robot_poe(p)
+    independent_axes(S, i)
+    full_rank_at(S, p["theta"], i)
     assert close(ans(i, "J_s"), mr.JacobianSpace(S, np.array(p["theta"])))
 
 
 def check_jacobian_body(i, p):
     S, M = robot_poe(p)
+    independent_axes(S, i)
+    full_rank_at(S, p["theta"], i)
     B = mr.Adjoint(mr.TransInv(M)) @ S
     assert close(ans(i, "J_b"), mr.JacobianBody(B, np.array(p["theta"])))
 
 
 def check_twist_from_rates(i, p):
     S, M = robot_poe(p)
+    independent_axes(S, i)
+    full_rank_at(S, p["theta"], i)
     th, td = np.array(p["theta"]), np.array(p["theta_dot"])
     B = mr.Adjoint(mr.TransInv(M)) @ S
     assert close(ans(i, "V_s").ravel(), mr.JacobianSpace(S, th) @ td)
@@ -170,27 +206,48 @@ def _dh(p):
     return [[l, 0, 0, 0] for l in lengths], "R" * len(lengths), "standard"
 
 
+def _tool(p):
+    return np.array(p["tool"]) if "tool" in p else np.eye(4)
+
+
+def dh_tool_fk(p, q):
+    dh, jt, conv = _dh(p)
+    return dh_fk(dh, q, jt, conv) @ _tool(p)
+
+
 def _q(p):
     return p["q"] if "q" in p else p["theta"]
 
 
+def _convention_honoured(i, p):
+    """The table shown is in the convention asked, and describes the same arm as the robot's own table."""
+    asked = i.options["convention"]
+    if asked != "auto":
+        assert p["convention"] == asked
+    if i.options["robot"] != "random" and asked != "auto":
+        native = problems.generate(i.type, 0, **(dict(i.options) | {"convention": "auto"})).given
+        q = np.linspace(-1.1, 0.8, len(p["joints"]))
+        assert close(dh_tool_fk(p, q), dh_tool_fk(native, q))
+
+
 def check_dh_fk(i, p):
-    dh, jt, conv = _dh(p)
-    assert close(ans(i, "T_0n"), dh_fk(dh, _q(p), jt, conv))
+    _convention_honoured(i, p)
+    assert close(ans(i, "T_0n"), dh_tool_fk(p, _q(p)))
 
 
 def check_dh_jacobian(i, p):
-    dh, jt, conv = _dh(p)
-    J = fd_geometric(lambda q: dh_fk(dh, q, jt, conv), _q(p))
+    _convention_honoured(i, p)
+    J = fd_geometric(lambda q: dh_tool_fk(p, q), _q(p))
     assert np.abs(ans(i, "J") - J).max() < 1e-6
 
 
 def check_dh_to_poe(i, p):
+    _convention_honoured(i, p)
     dh, jt, conv = _dh(p)
     S, M = ans(i, "S"), ans(i, "M")
-    assert close(M, dh_fk(dh, np.zeros(len(jt)), jt, conv))
+    assert close(M, dh_tool_fk(p, np.zeros(len(jt))))
     q = np.linspace(-1.2, 0.9, len(jt))
-    assert close(mr.FKinSpace(M, S, q), dh_fk(dh, q, jt, conv))
+    assert close(mr.FKinSpace(M, S, q), dh_tool_fk(p, q))
 
 
 def _planar_J(p, rows):
@@ -264,10 +321,10 @@ def check_velocity_propagation(i, p):
     assert np.abs(ans(i, "v_tip").ravel() - tip(np.array(p["theta"]))[:3, :3].T @ v0).max() < 1e-6
 
 
-def _pose_ok(S, M, q, T, position_only=False):
+def _pose_ok(S, M, q, T, position_only=False, tol=1e-9):
     Tq = mr.FKinSpace(M, S, q)
-    pos = np.linalg.norm(Tq[:3, 3] - T[:3, 3]) < 1e-6
-    return pos if position_only else pos and np.abs(Tq[:3, :3] - T[:3, :3]).max() < 1e-6
+    pos = np.linalg.norm(Tq[:3, 3] - T[:3, 3]) < tol
+    return pos if position_only else pos and np.abs(Tq[:3, :3] - T[:3, :3]).max() < tol
 
 
 def check_ik_numerical(i, p):
@@ -280,16 +337,42 @@ def check_ik_numerical(i, p):
     frame = i.options["frame"]
     theta = ans(i, "theta").ravel()
     Tq = mr.FKinSpace(M, S, theta)
-    assert np.abs(Tq - T).max() < 5e-3
+    independent_axes(S, i)
+    # Exact data (hand robots: quarter turns): the key reaches the printed pose exactly; else within the rounding.
+    assert np.abs(Tq - np.array(p["T_sd"])).max() < (1e-9 if i.options["robot"] == "random" else 5e-3)
+    J0 = mr.JacobianBody(B, th0) if frame == "body" else mr.JacobianSpace(S, th0)
+    sv = np.linalg.svd(J0, compute_uv=False)
+    assert sv[min(len(th0), 6) - 1] / sv[0] >= 0.01, "Newton-Raphson starts at a (near-)singular Jacobian"
+    assert np.abs(ans(i, "theta1").ravel() - th0).max() <= 1.0, "the first step is huge"
     mr_theta, ok = (mr.IKinBody(B, M, T, th0, 1e-3, 1e-3) if frame == "body" else mr.IKinSpace(S, M, T, th0, 1e-3, 1e-3))
-    assert ok and np.allclose(mr_theta, theta, rtol=1e-6, atol=1e-6)
+    assert ok and np.abs(mr_theta - theta).max() < 1e-2  # the key: where IKin converges, polished
     J = mr.JacobianBody(B, th0) if frame == "body" else mr.JacobianSpace(S, th0)
     Vb = mr.se3ToVec(mr.MatrixLog6(mr.TransInv(mr.FKinSpace(M, S, th0)) @ T))
     V = Vb if frame == "body" else mr.Adjoint(mr.FKinSpace(M, S, th0)) @ Vb
     assert np.abs(ans(i, "theta1").ravel() - (th0 + np.linalg.pinv(J) @ V)).max() < 1e-6
 
 
-def _check_sets(i, position_only=False):
+def _wrapped_gap(a, b):
+    d = np.abs((np.asarray(a) - np.asarray(b) + np.pi) % (2 * np.pi) - np.pi)
+    return float(d.max())
+
+
+#: The many-start search (slow: modern_robotics is pure Python) runs on every SEARCH_EVERY-th seed; the
+#: generator itself checks every served key against its own many-start search.
+SEARCH_EVERY = 20
+
+
+def many_start_solutions(S, M, T, rng, starts=24):
+    """Solutions found by modern_robotics' IKinSpace from random starts, polished (no knowledge of branches)."""
+    found = []
+    for _ in range(starts):
+        th, ok = mr.IKinSpace(S, M, T, rng.uniform(-np.pi, np.pi, S.shape[1]), 1e-10, 1e-10)
+        if ok and _pose_ok(S, M, th, T, tol=1e-7):
+            found.append(th)
+    return found
+
+
+def _check_sets(i, position_only=False, search=False):
     if i.part("count").answer[0, 0] == 0:
         assert len(i.parts) == 1
         return
@@ -297,8 +380,14 @@ def _check_sets(i, position_only=False):
     S, M, T = chk.S, chk.M, chk.T_target
     sols = ans(i, "solutions")
     assert sols.shape[1] == i.part("count").answer[0, 0]
+    assert np.isfinite(sols).all() and sols.shape[1] <= 8
     for k in range(sols.shape[1]):
-        assert _pose_ok(S, M, sols[:, k], T, position_only)
+        assert _pose_ok(S, M, sols[:, k], T, position_only)  # exact data: reached to 1e-9
+        for j in range(k):
+            assert _wrapped_gap(sols[:, k], sols[:, j]) > 1e-4, "a solution listed twice"
+    if search and i.seed % SEARCH_EVERY == 0:  # complete: every solution another method finds is in the key
+        for th in many_start_solutions(S, M, T, np.random.default_rng(i.seed)):
+            assert min(_wrapped_gap(th, sols[:, k]) for k in range(sols.shape[1])) < 1e-5, f"key misses {th}"
 
 
 def check_ik_planar_2r(i, p):
@@ -311,27 +400,27 @@ def check_ik_planar_2r(i, p):
 
 
 def check_ik_planar_3r(i, p):
-    _check_sets(i)
+    _check_sets(i, search=True)
+    x, y, phi = p["target"]
+    assert abs(phi * 2 / np.pi - round(phi * 2 / np.pi)) < 1e-12  # a quarter turn: printed exactly in degrees
 
 
 def check_ik_spherical_wrist(i, p):
-    _check_sets(i)
-    dh, jt, conv = _dh(p)
+    _check_sets(i, search=True)
     sols = ans(i, "solutions")
-    for k in range(sols.shape[1]):  # and by elementary DH matrices
-        assert np.abs(dh_fk(dh, sols[:, k], jt, conv) - i.part("solutions").check.T_target).max() < 1e-6
-    assert np.abs(i.part("solutions").check.T_target - np.array(p["T_sd"])).max() < 1e-4  # the key's target is what is shown
+    for k in range(sols.shape[1]):  # and by elementary DH matrices, to the printed pose exactly
+        assert np.abs(dh_tool_fk(p, sols[:, k]) - np.array(p["T_sd"])).max() < 1e-9
     if i.options["robot"] == "puma-560":
         assert sols.shape[1] == 8
 
 
 def check_workspace_planar(i, p):
     l = np.array(p["link_lengths"])
-    grid = np.linspace(-np.pi, np.pi, 181)  # 2° steps; θ2 = 0 and π (the extremes of reach) are on the grid
-    q = np.array(np.meshgrid(*[grid] * len(l), indexing="ij")).reshape(len(l), -1)
-    if len(l) == 3:
-        q = q[:, ::7]
-    phi = np.cumsum(q, axis=0)
+    # The tip's distance from the base does not depend on θ1: brute force over θ2 (and θ3), 1° steps;
+    # θ2 = 0 and π (the extremes of reach) are on the grid.
+    grid = np.linspace(-np.pi, np.pi, 361)
+    q = np.array(np.meshgrid(*[grid] * (len(l) - 1), indexing="ij")).reshape(len(l) - 1, -1)
+    phi = np.vstack([np.zeros(q.shape[1]), np.cumsum(q, axis=0)])
     x, y = (l[:, None] * np.cos(phi)).sum(0), (l[:, None] * np.sin(phi)).sum(0)
     r = np.hypot(x, y)
     assert ans(i, "r_max")[0, 0] == pytest.approx(r.max(), abs=1e-3)
@@ -357,27 +446,104 @@ def assert_no_answer_given(inst):
 
 CHECKS = {name[len("check_"):].replace("_", "-"): fn for name, fn in globals().items() if name.startswith("check_")}
 
+#: Extra option sets beyond one-at-a-time changes of each enumerated option.
+EXTRA_SETS = {
+    "jacobian-space": [{"joints": "RRR"}, {"joints": "RRPR"}, {"robot": "general", "n": 6}, {"n": 6}],
+    "jacobian-body": [{"n": 6}, {"robot": "general", "n": 6}],
+    "twist-from-rates": [{"joints": "RRR"}, {"n": 6}],
+    "poe-fk": [{"joints": "RRR"}, {"n": 6}],
+    "poe-screws": [{"n": 6}],
+    "ik-numerical": [{"n": 6}, {"robot": "general", "n": 6}, {"joints": "RRR"}],
+    "ik-spherical-wrist": [{"robot": "random", "convention": "modified"}],
+    "dh-fk": [{"robot": "puma-560", "convention": "standard"}, {"robot": "ur5", "convention": "modified"},
+              {"robot": "scara", "convention": "modified"}, {"robot": "stanford", "convention": "modified"}],
+    "dh-jacobian": [{"robot": "puma-560", "convention": "standard"}, {"robot": "ur5", "convention": "modified"}],
+    "dh-to-poe": [{"robot": "puma-560", "convention": "standard"}, {"robot": "planar-3r", "convention": "modified"}],
+}
+
+
+def option_sets(type_id) -> list:
+    """The default options, each enumerated option's other values one at a time, and the extra sets."""
+    out = [{}]
+    for name, opt in problems.problem_type(type_id).options.items():
+        for value in opt.choices or ():
+            if value != opt.default:
+                out.append({name: value})
+    return out + [x for x in EXTRA_SETS.get(type_id, []) if x not in out]
+
+
+CASES = [(t, o) for t in problems.types() for o in option_sets(t)]
+
+
+def seeds_for(options) -> range:
+    return range(N_SEEDS if not options else N_OPTION_SEEDS)
+
 
 def test_every_type_has_an_independent_check():
     assert sorted(CHECKS) == sorted(problems.types())
 
 
-@pytest.mark.parametrize("type_id", problems.types())
-def test_stress(type_id):
+def layout(inst) -> tuple:
+    return tuple((p.name, p.kind.value, round(p.points, 9), p.answer.shape if p.kind.is_number else p.answer.shape[0])
+                 for p in inst.parts)
+
+
+def _exact_number(v) -> bool:
+    """Given data a statement can print exactly: at most 6 decimals, or a multiple of π/12 (printed in
+    degrees or as a fraction of π)."""
+    return abs(v - round(v, 6)) < 1e-12 or abs(v * 12 / np.pi - round(v * 12 / np.pi)) < 1e-9
+
+
+def _exact_expression(inst, name, v) -> bool:
+    """Values a statement writes as an exact expression: the PUMA's elbow angle atan2(−d4, a3) (+ π)."""
+    if inst.type == "singularities" and name == "q" and "dh" in inst.given:
+        dh = np.array(inst.given["dh"])
+        elbow = np.arctan2(-dh[3, 2], dh[3, 0])
+        return abs(np.sin(v - elbow)) < 1e-12 and ("atan2" in inst.statement)
+    return False
+
+
+def assert_given_is_printed_exactly(inst):
+    """What the statement prints is exactly what the key uses: every given number is exact at 6 decimals
+    (or a π/12 multiple), and one needing 5 or 6 decimals appears in the statement with all of them."""
+    for name, value in inst.given.items():
+        if isinstance(value, (str, bool)):
+            continue
+        for v in np.asarray(value, dtype=float).ravel():
+            if _exact_expression(inst, name, v):
+                continue
+            assert _exact_number(v), f"given {name} holds {v!r}, which no statement prints exactly"
+            if abs(v - round(v, 4)) > 1e-12 and abs(v * 12 / np.pi - round(v * 12 / np.pi)) > 1e-9 and name not in ("S", "B"):
+                text = f"{v:.6f}".rstrip("0")
+                assert text in inst.statement or text.replace("-", "") in inst.statement, f"{name}: {text} is not printed"
+
+
+@pytest.mark.parametrize("type_id, options", CASES, ids=[f"{t}-{'-'.join(f'{k}={v}' for k, v in o.items()) or 'default'}"
+                                                        for t, o in CASES])
+def test_stress(type_id, options):
     check = CHECKS[type_id]
-    for seed in SEEDS:
-        inst = problems.generate(type_id, seed)
+    layouts = set()
+    for seed in seeds_for(options):
+        inst = problems.generate(type_id, seed, **options)
         text = inst.to_json()
         assert "NaN" not in text and "Infinity" not in text
         back = problems.Instance.from_dict(json.loads(text))
         assert back.to_json() == text
         assert_well_posed(Draft(inst.given, inst.statement, list(inst.parts)))  # still well-posed after the round trip
         assert_no_answer_given(inst)
+        layouts.add(layout(inst))
         for part in inst.parts:
             assert part.answer.ndim == 2 and part.points > 0
             if part.kind in ("vector", "twist", "screw", "joint-angles"):
                 assert part.answer.shape[1] == 1
         try:
+            assert_given_is_printed_exactly(inst)
             check(inst, inst.given)
         except AssertionError as exc:
-            raise AssertionError(f"{type_id} seed {seed}: {exc}") from exc
+            raise AssertionError(f"{type_id} {options} seed {seed}: {exc}") from exc
+    # Fair: every variant of a type and option set has the same parts, points and answer shapes.
+    assert len(layouts) == 1 or type_id in VARIABLE_SHAPE, layouts
+
+
+#: Types whose answer shape follows the drawn robot (n joints) when the options leave n free.
+VARIABLE_SHAPE = set()

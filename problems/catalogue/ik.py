@@ -2,15 +2,23 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ... import reference as ref
 from .. import steps as rs
 from ..model import Figure, IKCheck, Kind, Mistake, Step, Tolerance, part
-from ..options import dh_given, pick_robot, robot_given
+from ..options import dh_given, pick_robot, require_conditioned, require_generic_rank, robot_given, with_convention
+from ..solution_sets import check_solution_set
 from ..registry import Draft, IllPosed, Option, register
-from ..robots import ALIASES, named_robot, nice_degrees, nice_link_lengths, nice_theta, planar_2r, planar_3r, random_dh_robot, robot_from_dh
-from ..text import CONVENTION_NOTE, degrees, dh_text, home_text, num, robot_text, tex
+from ..robots import (ALIASES, EXACT_DIRECTIONS, exact_angles, exact_point, named_robot, nice_link_lengths, nice_theta, planar_2r,
+                      planar_3r, random_dh_robot, robot_from_dh)
+from ..text import CONVENTION_NOTE, GIVEN_DIGITS, degrees, dh_text, home_text, num, robot_text, tex
+
+
+#: The largest first Newton–Raphson step (radians or length units) a variant may ask for by hand.
+MAX_FIRST_STEP = 1.0
 
 
 def ik_check(robot, T_target, position_only=False) -> IKCheck:
@@ -25,14 +33,28 @@ def ik_numerical(rng, robot, frame, n, joints):
     """Newton–Raphson IK from a given θ⁰ (IKinBody/IKinSpace), and its first iterate by hand."""
     rb, hand = pick_robot(rng, robot, joints, n)
     S, B, M = rb.screws_space(), rb.screws_body(), rb.M
-    true = nice_theta(rng, rb, hand)
-    T_shown = np.round(ref.fk_space(S, M, true), 4) + 0.0
+    if hand:  # quarter turns (and steps of 0.25 for prismatic joints): the target pose is exact, so is the key
+        true = np.where(rb.revolute(), rng.integers(-2, 3, rb.n) * (np.pi / 2), rng.integers(-4, 5, rb.n) * 0.25) + 0.0
+        T_shown = np.round(ref.fk_space(S, M, true), 12) + 0.0
+    else:
+        true = nice_theta(rng, rb, hand)
+        T_shown = np.round(ref.fk_space(S, M, true), 4) + 0.0
     T = ref.project_to_se3(T_shown)
     theta0 = np.round(true + rng.uniform(-0.3, 0.3, rb.n), 1) + 0.0
+    jacobian = ref.jacobian_body(B, theta0) if frame == "body" else ref.jacobian_space(S, theta0)
+    require_conditioned(jacobian, "θ⁰ (Newton–Raphson's start)")
     solve = ref.ik_body(B, M, T, theta0, 1e-3, 1e-3) if frame == "body" else ref.ik_space(S, M, T, theta0, 1e-3, 1e-3)
     if not solve.success or solve.iterations < 2:
         raise IllPosed("Newton–Raphson does not converge from θ⁰ in 20 iterations (or needs no work)")
     theta1 = solve.history[1].theta
+    if np.abs(theta1 - theta0).max() > MAX_FIRST_STEP:
+        raise IllPosed(f"the first Newton–Raphson step moves a joint by more than {MAX_FIRST_STEP:g}")
+    require_conditioned(ref.jacobian_body(B, solve.theta), "the solution")
+    if hand:  # exact data: the key is the solution the method converges to, polished to full precision (same branch)
+        exact = ref.ik_body(B, M, T, solve.theta, 1e-13, 1e-13, 50)
+        if not exact.success or np.abs(exact.theta - solve.theta).max() > 1e-2:
+            raise IllPosed("the converged joint angles do not polish to an exact solution")
+        solve = replace(solve, theta=exact.theta + 0.0)
     other = ref.ik_space(S, M, T, theta0, 1e-3, 1e-3, 1) if frame == "body" else ref.ik_body(B, M, T, theta0, 1e-3, 1e-3, 1)
     step = theta1 - theta0
     m1 = [Mistake("sign-flipped", (theta0 - step).reshape(-1, 1), "The update is θ¹ = θ⁰ + J†V, with V the twist that moves the tool toward T_sd."),
@@ -63,38 +85,41 @@ def _count_and_set(sols, n, check, count_prompt="How many solutions are there?")
 
 
 @register("ik-planar-2r", "Both IK branches of a planar 2R arm", "inverse kinematics",
-          {"case": Option("any", ("two", "one", "none", "any"))})
+          {"case": Option("two", ("two", "one", "none"),
+                          help="two solutions (count and both branches), one (the workspace boundary) or none (unreachable)")})
 def ik_planar_2r(rng, case):
-    """Both elbow branches; targets with 0, 1 or 2 solutions."""
+    """Both elbow branches, for targets with two, one or no solutions (one layout per case).
+
+    Joint angles come from the 3-4-5 triangle and quarter turns, so the target is exact and the
+    key's angles are exactly the ones the target was made from.
+    """
     l = nice_link_lengths(rng, 2)
     rb = planar_2r(*l)
-    if case == "any":
-        case = ("two", "two", "one", "none")[rng.integers(4)]
     if case == "two":
-        q = np.radians(rng.integers(-11, 12, 2) * 15.0)
-        if abs(np.sin(q[1])) < 0.2:
+        q = exact_angles(rng, 2)
+        if abs(np.sin(q[1])) < 0.5:
             raise IllPosed("too close to the boundary")
-        x, y = np.round(ref.fk_dh(rb.chain, q)[:2, 3], 3)
-    elif case == "one":
-        ang = np.radians(rng.integers(-11, 12) * 15.0)
-        r = l[0] + l[1] if rng.random() < 0.7 or l[0] == l[1] else abs(l[0] - l[1])
-        x, y = r * np.cos(ang), r * np.sin(ang)
-        if abs(np.round(x, 3) - x) > 1e-12 or abs(np.round(y, 3) - y) > 1e-12:
-            raise IllPosed("boundary point not exact at 3 decimals")
+        x, y = (exact_point(v) for v in ref.fk_dh(rb.chain, q)[:2, 3])
     else:
-        ang = np.radians(rng.integers(-11, 12) * 15.0)
-        r = float(np.round(l[0] + l[1] + rng.choice([0.25, 0.5, 1.0]), 2))
-        x, y = np.round(r * np.cos(ang), 3), np.round(r * np.sin(ang), 3)
-    x, y = float(x) + 0.0, float(y) + 0.0
+        c, s_ = (float(v) for v in EXACT_DIRECTIONS[rng.integers(len(EXACT_DIRECTIONS))])
+        if case == "one":
+            if l[0] == l[1] and rng.random() < 0.5:
+                raise IllPosed("equal links: the inner boundary is the base itself")
+            r = l[0] + l[1] if rng.random() < 0.7 or l[0] == l[1] else abs(l[0] - l[1])
+        else:
+            r = l[0] + l[1] + float(rng.choice([0.25, 0.5, 1.0]))
+        x, y = exact_point(r * c), exact_point(r * s_)
     sols = ref.ik_planar_2r(l[0], l[1], x, y)
     expected = {"two": 2, "one": 1, "none": 0}[case]
     if len(sols) != expected:
-        raise IllPosed("rounding moved the target across the boundary")
+        raise IllPosed("the target is not of the case asked")
     T = np.eye(4)
     T[:2, 3] = [x, y]
-    statement = (f"A planar 2R arm has link lengths $l_1 = {num(l[0])}$, $l_2 = {num(l[1])}$. Its tip must reach $(x, y) = ({num(x, 3)}, {num(y, 3)})$. "
+    statement = (f"A planar 2R arm has link lengths $l_1 = {num(l[0])}$, $l_2 = {num(l[1])}$. Its tip must reach "
+                 f"$(x, y) = ({num(x, GIVEN_DIGITS)}, {num(y, GIVEN_DIGITS)})$. "
                  f"How many solutions $(\\theta_1, \\theta_2)$ are there, and what are they (radians)?")
-    steps = [Step("Law of cosines", r"c_2 = \frac{x^2 + y^2 - l_1^2 - l_2^2}{2 l_1 l_2} = %s" % num((x * x + y * y - l[0] ** 2 - l[1] ** 2) / (2 * l[0] * l[1])))]
+    c2 = (x * x + y * y - l[0] ** 2 - l[1] ** 2) / (2 * l[0] * l[1])
+    steps = [Step("Law of cosines", r"c_2 = \frac{x^2 + y^2 - l_1^2 - l_2^2}{2 l_1 l_2} = %s" % num(c2))]
     steps += rs.ik_branch_steps(sols)
     return Draft({"link_lengths": list(l), "target": [x, y]}, statement, _count_and_set(sols, 2, ik_check(rb, T, position_only=True)),
                  steps, Figure(rb.to_dict()))
@@ -102,23 +127,29 @@ def ik_planar_2r(rng, case):
 
 @register("ik-planar-3r", "Analytic IK of a planar 3R arm", "inverse kinematics", {})
 def ik_planar_3r(rng):
-    """(θ1, θ2, θ3) for a tool pose (x, y, φ): wrist point, then 2R, then θ3 = φ − θ1 − θ2."""
+    """(θ1, θ2, θ3) for a tool pose (x, y, φ): wrist point, then 2R, then θ3 = φ − θ1 − θ2.
+
+    θ1 and θ2 come from the 3-4-5 triangle and quarter turns and φ is a quarter turn, so the
+    pose is exact and so is the key.
+    """
     l = nice_link_lengths(rng, 3)
     rb = planar_3r(*l)
-    q = np.radians(rng.integers(-11, 12, 3) * 15.0)
-    if abs(np.sin(q[1])) < 0.2:
+    q12 = exact_angles(rng, 2)
+    if abs(np.sin(q12[1])) < 0.5:
         raise IllPosed("near the boundary")
+    phi = float(rng.integers(-1, 3)) * (np.pi / 2)
+    q = np.array([q12[0], q12[1], ref.wrap_angle(phi - q12[0] - q12[1])])
     Tq = ref.fk_dh(rb.chain, q)
-    x, y = (float(v) + 0.0 for v in np.round(Tq[:2, 3], 3))
-    phi = float(np.arctan2(Tq[1, 0], Tq[0, 0]))
+    x, y = exact_point(Tq[0, 3]), exact_point(Tq[1, 3])
     sols = ref.ik_planar_3r(*l, x, y, phi)
     if len(sols) != 2:
-        raise IllPosed("rounding changed the branch count")
+        raise IllPosed("not two branches")
     T = np.eye(4)
-    T[:3, :3] = ref.exp_rotation([0, 0, 1], phi)
+    T[:3, :3] = np.round(ref.exp_rotation([0, 0, 1], phi), 12) + 0.0
     T[:2, 3] = [x, y]
     statement = (f"A planar 3R arm has link lengths ${', '.join(num(v) for v in l)}$. Find every $(\\theta_1, \\theta_2, \\theta_3)$ that puts its tool at "
-                 f"$(x, y) = ({num(x, 3)}, {num(y, 3)})$ with orientation $\\phi = \\theta_1 + \\theta_2 + \\theta_3 = {degrees(phi)}$.")
+                 f"$(x, y) = ({num(x, GIVEN_DIGITS)}, {num(y, GIVEN_DIGITS)})$ with orientation "
+                 f"$\\phi = \\theta_1 + \\theta_2 + \\theta_3 = {degrees(phi)}$.")
     steps = [Step("Wrist point", r"(x_w, y_w) = (x - l_3\cos\phi,\ y - l_3\sin\phi) = (%s, %s)" % (num(x - l[2] * np.cos(phi)), num(y - l[2] * np.sin(phi))))]
     steps += rs.ik_branch_steps(sols)
     return Draft({"link_lengths": list(l), "target": [x, y, phi]}, statement, _count_and_set(sols, 3, ik_check(rb, T)), steps,
@@ -126,36 +157,50 @@ def ik_planar_3r(rng):
 
 
 @register("ik-spherical-wrist", "All IK solutions of a 6R arm with a spherical wrist", "inverse kinematics",
-          {"robot": Option("puma-560", ("puma-560", "random")), "convention": Option("modified", ("standard", "modified"))})
+          {"robot": Option("puma-560", ("puma-560", "random")),
+           "convention": Option("auto", ("auto", "standard", "modified"),
+                                help="the DH convention of the table shown (auto: the PUMA's own modified table, standard for random arms)")})
 def ik_spherical_wrist(rng, robot, convention):
-    """Kinematic decoupling / Pieper: the wrist centre gives θ1..θ3, then two wrist solutions each (up to 8)."""
+    """Kinematic decoupling / Pieper: the wrist centre gives θ1..θ3, then two wrist solutions each (up to 8).
+
+    The target is the pose at quarter-turn joint values (θ5 = ±90°), so every entry of it is exact;
+    the key is checked against a many-start numerical search, so it lists every solution, once.
+    """
     if robot == "puma-560":
-        rb = named_robot("puma-560")
+        rb = with_convention(named_robot("puma-560"), convention)
     else:
-        rb = random_dh_robot(rng, "RRRRRR", 6, convention, hand=True)
+        conv = "standard" if convention == "auto" else convention
+        rb = random_dh_robot(rng, "RRRRRR", 6, conv, hand=True)
         dh = rb.dh.copy()
         h = np.pi / 2
-        if convention == "modified":
+        if conv == "modified":
             dh[4, 0] = dh[5, 0] = dh[4, 2] = 0.0
             dh[4, 1], dh[5, 1] = h, -h
         else:
             dh[3, 0] = dh[4, 0] = dh[4, 2] = 0.0
             dh[3, 1], dh[4, 1] = -h, h
-        if abs(np.sin(dh[1, 1])) < 1e-9 and abs(np.sin(dh[2, 1])) < 1e-9:
-            raise IllPosed("three parallel axes")
-        rb = robot_from_dh("6R arm with a spherical wrist", ref.DHChain(dh, "RRRRRR", convention))
-    q = nice_degrees(rng, 6)
-    T_shown = np.round(ref.fk_dh(rb.chain, q), 4) + 0.0
+        rb = robot_from_dh("6R arm with a spherical wrist", ref.DHChain(dh, "RRRRRR", conv))
+        require_generic_rank(rb, rng)
+    q = rng.integers(-1, 3, 6) * (np.pi / 2)
+    q[4] = float(rng.choice([-1.0, 1.0])) * np.pi / 2  # away from the wrist singularity
+    T_shown = np.round(ref.fk_dh(rb.chain, q), 12) + 0.0
     T = ref.project_to_se3(T_shown)
     try:
         sols = ref.ik_spherical_wrist(rb.chain, T)
     except ValueError as exc:
         raise IllPosed(str(exc)) from None
-    if len(sols) < 2 or any(abs(np.sin(s[4])) < 0.05 for s in sols):
-        raise IllPosed("near a wrist singularity or too few branches")
+    if len(sols) < 2 or len(sols) > 8 or any(abs(np.sin(s[4])) < 0.05 for s in sols):
+        raise IllPosed("near a wrist singularity, too few branches or too many")
+    S, M = rb.screws_space(), rb.M
+    for sol in sols:
+        require_conditioned(ref.jacobian_space(S, sol), "a solution (a singular target pose)")
+    key = np.array(sols).T
+    flaw = check_solution_set(key, S, M, T, [True] * 6, np.random.default_rng(int(rng.integers(2 ** 32))))
+    if flaw:
+        raise IllPosed(f"analytic key: {flaw}")
     statement = (f"The {rb.name} has the {rb.convention} DH table\n\n{dh_text(rb.chain)}\n\n"
-                 f"Find all joint vectors $q$ with ${{}}^0T_6(q) = {tex(T_shown)}$ (radians), by kinematic decoupling: the wrist centre "
-                 f"fixes $q_1, q_2, q_3$, then ${{}}^3R_6 = ({{}}^0R_3)^T R$ gives two wrist solutions each.")
+                 f"Find all joint vectors $q$ with ${{}}^0T_6(q) = {tex(T_shown, GIVEN_DIGITS)}$ (radians), by kinematic decoupling: "
+                 f"the wrist centre fixes $q_1, q_2, q_3$, then ${{}}^3R_6 = ({{}}^0R_3)^T R$ gives two wrist solutions each.")
     steps = rs.ik_branch_steps(sols)
     return Draft(dh_given(rb) | {"T_sd": T_shown}, statement, _count_and_set(sols, 6, ik_check(rb, T)), steps, Figure(rb.to_dict()))
 

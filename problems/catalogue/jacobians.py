@@ -8,9 +8,9 @@ from ... import reference as ref
 from .. import steps as rs
 from ..mistakes import jacobian_mistakes, twist_mistakes
 from ..model import Figure, Kind, Step, part
-from ..options import ROBOT_OPTIONS, pick_robot, robot_given
-from ..registry import Draft, IllPosed, register
-from ..robots import nice_theta
+from ..options import JACOBIAN_N, ROBOT_OPTIONS, is_random, pick_robot, require_conditioned, robot_given
+from ..registry import Draft, IllPosed, Option, register
+from ..robots import ALIASES, nice_theta
 from ..text import CONVENTION_NOTE, home_text, robot_text, tex
 
 
@@ -19,6 +19,8 @@ def _setup(rng, robot, joints, n):
     theta = nice_theta(rng, rb, hand)
     S, B, M = rb.screws_space(), rb.screws_body(), rb.M
     J_s, J_b = ref.jacobian_space(S, theta), ref.jacobian_body(B, theta)
+    if is_random(robot):
+        require_conditioned(J_s, "the asked pose", 1e-6)  # no two columns dependent at θ
     T = ref.fk_space(S, M, theta)
     J_g = ref.geometric_from_space_jacobian(J_s, T[:3, 3])
     return rb, hand, theta, J_s, J_b, J_g
@@ -28,7 +30,16 @@ def _given(rb, theta):
     return f"For the robot in the figure:\n\n{robot_text(rb)}\n\n{home_text(rb)}\n\nThe joints are at $\\theta = {tex(theta)}$."
 
 
-@register("jacobian-space", "Space Jacobian", "Jacobians", ROBOT_OPTIONS)
+JACOBIAN_OPTIONS = ROBOT_OPTIONS | {
+    "n": JACOBIAN_N,
+    # The lecture's RRP robot is left out: its joints 1 and 2 are coaxial and joint 3 slides along that axis,
+    # so its Jacobian equals its screw list at every pose (the answer would be given).
+    "robot": Option("random", ("random", "general", "lecture-prpr", "lecture-ik-6r"), aliases=ALIASES,
+                    help="random hand-solvable, random general, or a named robot"),
+}
+
+
+@register("jacobian-space", "Space Jacobian", "Jacobians", JACOBIAN_OPTIONS)
 def jacobian_space(rng, robot, joints, n):
     """J_s(θ): column i is [Ad_{e^{[S1]θ1}⋯e^{[S_{i−1}]θ_{i−1}}}] S_i."""
     rb, _, theta, J_s, J_b, J_g = _setup(rng, robot, joints, n)
@@ -38,7 +49,7 @@ def jacobian_space(rng, robot, joints, n):
                  Figure(rb.to_dict()))
 
 
-@register("jacobian-body", "Body Jacobian", "Jacobians", ROBOT_OPTIONS)
+@register("jacobian-body", "Body Jacobian", "Jacobians", JACOBIAN_OPTIONS)
 def jacobian_body(rng, robot, joints, n):
     """J_b(θ), directly from the body screws or as [Ad_{T_bs}] J_s."""
     rb, _, theta, J_s, J_b, J_g = _setup(rng, robot, joints, n)
@@ -49,7 +60,7 @@ def jacobian_body(rng, robot, joints, n):
                  rs.jacobian_body_steps(rb.screws_body(), theta), Figure(rb.to_dict()))
 
 
-@register("twist-from-rates", "Twists from joint rates", "Jacobians", ROBOT_OPTIONS)
+@register("twist-from-rates", "Twists from joint rates", "Jacobians", JACOBIAN_OPTIONS)
 def twist_from_rates(rng, robot, joints, n):
     """V_s = J_s θ̇ and V_b = J_b θ̇."""
     rb, _, theta, J_s, J_b, _ = _setup(rng, robot, joints, n)

@@ -10,7 +10,7 @@ from ..model import Kind, Mistake, Step, column, part
 from ..options import HAND
 from ..registry import Draft, IllPosed, Option, register
 from ..robots import AXES, AXIS_ALIGNED_ROTATIONS, nice_axis, nice_rotation, transform
-from ..text import CONVENTION_NOTE, num, tex
+from ..text import CONVENTION_NOTE, num, radians, tex
 
 
 def _axis(rng, hand):
@@ -88,7 +88,7 @@ def screw_motion(rng, hand):
     E = ref.exp_twist(S, theta)
     T_s, T_b = E @ T0, T0 @ E
     statement = (f"A body starts at $T_0 = {tex(T0)}$. The screw $S = {tex(S)}$ (axis $\\hat s = {tex(s)}$ through "
-                 f"$q = {tex(q)}$, pitch {num(h)}) is followed for $\\theta = {num(theta)}$.\n\n"
+                 f"$q = {tex(q)}$, pitch {num(h)}) is followed for $\\theta = {radians(theta)}$.\n\n"
                  f"(a) Find the final pose when $S$ is expressed in the fixed frame {{s}}.\n\n"
                  f"(b) Find the final pose when the same 6-vector is a screw $\\mathcal B$ expressed in the body frame.\n\n{CONVENTION_NOTE}")
     parts = [
@@ -109,6 +109,19 @@ def matrix_log(rng, case, hand):
         d = _axis(rng, hand) if hand else np.array(nice_axis(rng))
         dist = float(rng.integers(1, 5)) if hand else float(np.round(rng.uniform(0.5, 3), 1))
         S, theta = np.r_[0, 0, 0, d], dist
+    elif hand:
+        # Exact data: an axis-aligned axis through an integer point, an angle whose cosine and sine are exact
+        # (a quarter turn, the 3-4-5 or, near π, the 7-24-25 triangle) and an integer slide along the axis,
+        # so every entry of T is an exact short decimal and the key is the log of exactly what is printed.
+        s_hat, q = _axis(rng, hand), _point(rng, hand)
+        cosines = (-0.96,) if case == "near-pi" else (0.0, 0.6, -0.6, 0.8, -0.8)
+        theta = float(np.arccos(rng.choice(cosines)))
+        c, si = round(float(np.cos(theta)), 12), round(float(np.sin(theta)), 12)
+        K = ref.skew(s_hat)
+        R = np.eye(3) + si * K + (1 - c) * (K @ K)
+        slide = float(rng.choice([0.0, 0.0, 1.0, 2.0]))
+        T_shown = np.round(transform(R, (np.eye(3) - R) @ q + slide * s_hat), 12) + 0.0
+        S = None
     else:
         s = _axis(rng, hand)
         q = _point(rng, hand)
@@ -118,12 +131,13 @@ def matrix_log(rng, case, hand):
         else:
             theta = float(rng.choice([np.pi / 6, np.pi / 4, np.pi / 3, np.pi / 2, 2 * np.pi / 3]) if hand
                           else np.round(rng.uniform(0.3, 2.6), 2))
-    T_shown = np.round(ref.exp_twist(S, theta), 4) + 0.0
-    # The key is the log of what is displayed: the rounded T with its rotation
+    if S is not None:
+        T_shown = np.round(ref.exp_twist(S, theta), 4) + 0.0
+    # The key is the log of what is displayed: for rounded data, T with its rotation
     # projected onto SO(3) (the nearest rotation, by SVD).
     T = ref.project_to_se3(T_shown)
     S_key, theta_key = ref.log_transform(T)
-    if case != "translation" and theta_key > np.pi - 0.02:
+    if case != "translation" and theta_key > np.pi - 0.02 or abs(theta_key) < 1e-9:
         raise IllPosed("θ too close to π: the axis sign is ambiguous")
     statement = (f"Find the unit screw axis $S$ and the distance $\\theta$ with $e^{{[S]\\theta}} = T$ for\n\n"
                  f"$$T = {tex(T_shown)}$$\n\nTake $\\|\\omega\\| = 1$ and $\\theta \\in [0, \\pi]$ when $T$ rotates, "

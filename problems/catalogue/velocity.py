@@ -9,7 +9,7 @@ from ..model import Figure, Kind, Mistake, Step, Tolerance, numbered, part
 from ..options import dh_given
 from ..registry import Draft, IllPosed, Option, register
 from ..robots import named_robot, nice_degrees, nice_link_lengths, planar_2r, planar_3r
-from ..text import angles_text, dh_text, num, tex
+from ..text import angles_text, degrees, dh_text, num, tex
 
 
 @register("joint-rates", "Joint rates for a desired tip velocity", "velocity kinematics",
@@ -77,6 +77,8 @@ def max_tip_speed(rng, mode):
 
 
 REASONS_2R = ("not singular", "the arm is fully stretched (θ2 = 0)", "the arm is folded back on itself (θ2 = 180°)")
+#: The PUMA 560's elbow is singular when the wrist centre is in line with links 2 and 3: θ3 = atan2(−d4, a3) (or + π).
+ELBOW_PUMA = float(np.arctan2(-0.4318, 0.0203))
 REASONS_PUMA = ("not singular", "wrist singularity: axes 4 and 6 line up (θ5 = 0)",
                 "elbow singularity: the arm is fully stretched or folded (wrist centre at the edge of reach)")
 
@@ -110,16 +112,29 @@ def singularities(rng, robot):
         if which == 1:
             q[4] = 0.0
         elif which == 2:
-            q[2] = np.arctan2(-0.4318, 0.0203) + (np.pi if rng.random() < 0.5 else 0.0)
-        if which != 2 and abs(np.sin(q[4])) < 0.2 and which == 0:
-            raise IllPosed("near a wrist singularity")
+            q[2] = ELBOW_PUMA + (np.pi if rng.random() < 0.5 else 0.0)
+        # Each reason tested on its own: a pose that is singular for two reasons (or near one it is not
+        # asked about) is redrawn, so exactly one listed reason is true.
+        wrist = abs(np.sin(q[4])) < 1e-9
+        elbow = abs(np.sin(q[2] - ELBOW_PUMA)) < 1e-9
+        if (which, wrist, elbow) not in ((0, False, False), (1, True, False), (2, False, True)):
+            raise IllPosed("singular for another reason as well")
+        if abs(np.sin(q[4])) < 0.2 and which != 1 or abs(np.sin(q[2] - ELBOW_PUMA)) < 0.2 and which != 2:
+            raise IllPosed("near a singularity it is not asked about")
         J_show = ref.jacobian_dh(rb.chain, q)
         s = np.linalg.svd(J_show, compute_uv=False)
         if which == 0 and s[-1] < 0.02:
             raise IllPosed("near singular")
+        if which and s[-2] < 1e-3:
+            raise IllPosed("singular in more than one direction")
         reasons = REASONS_PUMA
         extra = []
-        what = f"The PUMA 560 (Craig's table, metres) is at $q = {tex(np.round(np.degrees(q), 2))}$ degrees."
+        shown = angles_text(q)
+        if which == 2:  # the elbow angle is irrational: written exactly, as the lecture does
+            exact = (r"\operatorname{atan2}(-d_4, a_3)" if abs(q[2] - ELBOW_PUMA) < 1e-9
+                     else r"\operatorname{atan2}(-d_4, a_3) + 180^\circ")
+            shown = shown.replace(f"\\theta_3 = {degrees(q[2])}", f"\\theta_3 = {exact} \\approx {degrees(q[2])}")
+        what = f"The PUMA 560 has the {dh_text(rb.chain)}\n\nIt is at {shown}."
         given = dh_given(rb) | {"q": q}
     choices = numbered(*reasons)
     statement = f"{what} Is the configuration singular? If it is, say why."

@@ -199,8 +199,20 @@ def scene(figure: Figure) -> Scene:
     for i, (k, loc, a) in enumerate(zip(kinds, locs, axes)):
         key.append(f"J{i + 1}: revolute, axis {_fmt(a)} through {_fmt(loc)}" if k == "R" else f"J{i + 1}: prismatic, along {_fmt(a)}")
     where = "home" if figure.q is None else "at the given joint values"
-    key.append(f"{{b}} at {_fmt(T[:3, 3])} ({where})")
-    frames = [("s", np.zeros(3), np.eye(3)), ("b", T[:3, 3], T[:3, :3])]
+    dh = robot.get("dh") is not None
+    n = len(kinds)
+    if dh:  # the DH frames 0..n, as the table defines them (x and z; the last one is the tool frame)
+        chain = ref.DHChain(robot["dh"], "".join(kinds), robot["convention"], robot.get("tool"))
+        dh_frames = ref.frames_dh(chain, np.zeros(n) if figure.q is None else figure.q)
+        frames = [(str(i), F[:3, 3], F[:3, :3]) for i, F in enumerate(dh_frames[:n + 1])]
+        if len(dh_frames) > n + 1:
+            frames.append(("t", T[:3, 3], T[:3, :3]))
+            key.append(f"tool frame {{t}} at {_fmt(T[:3, 3])} ({where})")
+        else:
+            key.append(f"frame {n} at {_fmt(T[:3, 3])} ({where})")
+    else:
+        key.append(f"{{b}} at {_fmt(T[:3, 3])} ({where})")
+        frames = [("s", np.zeros(3), np.eye(3)), ("b", T[:3, 3], T[:3, :3])]
     force = None
     if figure.force is not None:
         f = np.zeros(3)
@@ -238,19 +250,39 @@ def scene(figure: Figure) -> Scene:
             for s in (-1, 1):
                 items.append(Arrow(c, xy(loc + s * 0.6 * L * a), PRISMATIC, 2.0))
         obstacles.append((c[0] - 9, c[1] - 9, c[0] + 9, c[1] + 9))
-        labels.append((c, f"J{i + 1}", "#000000", "", True, LABEL_SIZE))
-    for name, origin, R in frames:
+    # One label per place: joints that sit at one point (a spherical wrist, a PUMA's shoulder) share it.
+    groups = []
+    for i, loc in enumerate(locs):
+        c = xy(loc)
+        for g in groups:
+            if abs(g[0][0] - c[0]) < 6 and abs(g[0][1] - c[1]) < 6:
+                g[1].append(i + 1)
+                break
+        else:
+            groups.append((c, [i + 1]))
+    for c, members in groups:
+        labels.append((c, "J" + ",".join(str(m) for m in members), "#000000", "", True, LABEL_SIZE))
+    for f, (name, origin, R) in enumerate(frames):
         o = xy(origin)
-        for k in range(2 if planar else 3):
-            e = xy(origin + R[:, k] * L)
-            items.append(Arrow(o, e, AXIS_COLOURS[k], 2.5))
-            labels.append((e, "xyz"[k], AXIS_COLOURS[k], name, False, LABEL_SIZE))
+        middle = dh and 0 < f < len(frames) - 1  # intermediate DH frames: smaller, x and z only
+        axes_drawn = (0, 1) if planar else ((0, 2) if dh else (0, 1, 2))
+        for k in axes_drawn:
+            e = xy(origin + R[:, k] * L * (0.6 if middle else 1.0))
+            items.append(Arrow(o, e, AXIS_COLOURS[k], 1.8 if middle else 2.5))
+            labels.append((e, "xyz"[k], AXIS_COLOURS[k], name, False, LABEL_SIZE - (2 if middle else 0)))
     if force is not None:
         start = xy(force[0])
         end = xy(force[0] + force[1])
         items.append(Arrow(start, end, FORCE, 3.0))
         labels.append((end, "F", FORCE, "", True, LABEL_SIZE))
     title = f"{robot.get('name', 'robot')} {'at home' if figure.q is None else 'at the given joint values'}"
+    for it in items:  # labels keep off the drawing too: sample every line and arrow
+        pts = it.points if isinstance(it, Line) else ((it.start, it.end) if isinstance(it, Arrow) else ())
+        for a, b in zip(pts, pts[1:]):
+            steps = max(1, int(np.hypot(b[0] - a[0], b[1] - a[1]) // 10))
+            for t in np.linspace(0, 1, steps + 1):
+                x, y = a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])
+                obstacles.append((x - 3, y - 3, x + 3, y + 3))
     return Scene(title, tuple(items), tuple(_place(labels, obstacles, WIDTH, HEIGHT - bottom)), tuple(key))
 
 
