@@ -284,6 +284,17 @@ def _cmd_key(args):
     return 0
 
 
+def _cmd_handout(args):
+    from .documents.handout import SAMPLE, write_handouts
+    from .problems.spec import load_spec
+
+    students = read_roster(args.roster) if args.roster else [SAMPLE]
+    r = write_handouts(load_spec(args.spec), students, args.out, pdf=not args.no_pdf)
+    print(f"wrote {r['handouts']} handout(s) without answers under {r['out']} (Markdown, LaTeX, figures)")
+    print("PDFs built." if r["pdf"] else f"No PDFs: {r['message']}")
+    return 0
+
+
 def _print_steps(steps):
     for s in steps:
         value = s.value
@@ -391,6 +402,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--roster", metavar="ROSTER.csv", help="one key per student (default: one variant)")
     p.add_argument("--out", required=True, metavar="DIR")
     p.set_defaults(func=_cmd_key)
+
+    p = sub.add_parser("handout", help="student handouts without answers: statements, figures, answer space (PDF, Markdown)")
+    p.add_argument("spec", metavar="SPEC")
+    p.add_argument("--roster", metavar="ROSTER.csv", help="one handout per student, with their variants (default: one variant)")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--no-pdf", action="store_true", help="write the Markdown and .tex files only")
+    p.set_defaults(func=_cmd_handout)
 
     p = sub.add_parser("demo", help="write a complete sample course")
     p.add_argument("out", nargs="?", default="kinegrade-demo", metavar="OUT")

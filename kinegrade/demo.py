@@ -2,8 +2,8 @@
 
 Its layout is a contract: ``problems/`` (instances as JSON, figures, a Markdown problem set
 with answers), ``prairielearn/`` (a course with one question per type), ``notebooks/`` (a
-three-student notebook assignment), ``exam/`` (two exam versions with keys) and ``keys/``
-(an HTML/Markdown/LaTeX key and its index).
+three-student notebook assignment), ``exam/`` (two exam versions with keys), ``handouts/``
+(the sample variant's handout, no answers) and ``keys/`` (its HTML/Markdown/LaTeX key and an index).
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .documents.exam import write_exam
+from .documents.handout import write_handouts
 from .documents.keys import SAMPLE, write_keys
 from .documents.problemset import write_problem_set
 from .notebooks.assign import assign
@@ -29,9 +30,11 @@ def write_demo(out) -> dict:
     notebooks = assign(load_spec(example_spec_path("jacobians")), SAMPLE_ROSTER, out / "notebooks", force=True,
                        allow_example_secret=True)  # sample data: the example secret is the point
     exam = write_exam(spec, 2, out / "exam")
+    handouts = write_handouts(spec, [SAMPLE], out / "handouts")
     write_keys(spec, [SAMPLE], out / "keys")
     return {"problem set": md, "instances": out / "problems" / "all.json",
             "PrairieLearn course": f"{course.course} ({len(course.questions)} questions; `kinegrade pl-test` runs them)",
             "notebooks": f"{notebooks['students'].parent} ({len(SAMPLE_ROSTER)} students; `kinegrade notebooks grade` grades them)",
             "exam": f"{exam['out']} (2 versions; {'PDFs built' if exam['pdf'] else exam['message']})",
+            "handouts": f"{handouts['out']} (the sample variant, no answers; {'PDF built' if handouts['pdf'] else handouts['message']})",
             "keys": out / "keys" / "index.html"}

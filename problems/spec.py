@@ -40,10 +40,13 @@ from pathlib import Path
 from .model import Instance
 from .registry import generate, problem_type, resolve_options
 
-TOP_KEYS = {"title", "id", "course", "secret", "secret_file", "secret_env", "problems", "prairielearn"}
+TOP_KEYS = {"title", "id", "course", "secret", "secret_file", "secret_env", "problems", "prairielearn", "paper"}
+PAPER_KEYS = {"page_break", "working_space"}
+#: Paper defaults: problems flow (a midterm), working space sized by each part's answer.
+PAPER_DEFAULTS = {"page_break": "none", "working_space": "auto"}
 PL_KEYS = {"type", "set", "number", "course_instance", "release", "due"}
 _DATE = re.compile(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\Z")
-PROBLEM_KEYS = {"type", "points", "title", "options", "id"}
+PROBLEM_KEYS = {"type", "points", "title", "options", "id", "working_space"}
 
 
 @dataclass(frozen=True)
@@ -55,6 +58,7 @@ class ProblemSpec:
     points: float
     title: str
     options: dict
+    working_space: float | None = None  # cm of room for working before each answer box on paper (None: the spec's)
 
 
 @dataclass(frozen=True)
@@ -68,6 +72,7 @@ class Spec:
     slug: str
     explicit_id: bool = False
     prairielearn: dict = field(default_factory=dict)
+    paper: dict = field(default_factory=lambda: dict(PAPER_DEFAULTS))
 
     def __repr__(self):
         return f"Spec(title={self.title!r}, course={self.course!r}, problems={len(self.problems)}, secret=<hidden>)"
@@ -176,17 +181,45 @@ def spec_from_dict(data: dict, base_dir=".") -> Spec:
         if pid in ids:
             raise ValueError(f"spec: {where}.id {pid!r} is used twice")
         ids.add(pid)
-        problems.append(ProblemSpec(pid, type_id, float(points), str(item.get("title", pt.title)), options))
-    return Spec(title.strip(), course, tuple(problems), secret, assignment, "id" in data, _prairielearn(data.get("prairielearn", {})))
+        space = item.get("working_space")
+        if space is not None:
+            _check_working_space(f"{where}.working_space", space)
+        problems.append(ProblemSpec(pid, type_id, float(points), str(item.get("title", pt.title)), options,
+                                    None if space is None else float(space)))
+    return Spec(title.strip(), course, tuple(problems), secret, assignment, "id" in data, _prairielearn(data.get("prairielearn", {})),
+                _paper(data.get("paper", {})))
+
+
+def _paper(table) -> dict:
+    """The spec's [paper] table (exams and handouts), validated, with defaults."""
+    _check_table("paper", table, PAPER_KEYS)
+    out = dict(PAPER_DEFAULTS) | table
+    if out["page_break"] not in ("none", "problem"):
+        raise ValueError(f"spec: paper.page_break must be 'none' (problems flow) or 'problem' (each on a new page); "
+                         f"got {out['page_break']!r}")
+    if out["working_space"] != "auto":
+        _check_working_space("paper.working_space", out["working_space"], "'auto' (sized by each answer) or ")
+    return out
+
+
+def _check_table(name, table, keys):
+    if not isinstance(table, dict):
+        raise ValueError(f"spec: {name!r} must be a table")
+    bad = sorted(set(table) - keys)
+    if bad:
+        raise ValueError(f"spec: {name}: unknown key {bad[0]!r}; expected some of {sorted(keys)}")
+
+
+def _check_working_space(where, value, alternatives=""):
+    """Room for working before each answer box, in cm: a number from 0 to 20."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= 20:
+        raise ValueError(f"spec: {where} is the room for working before each answer box: {alternatives}a number of cm "
+                         f"from 0 to 20; got {value!r}")
 
 
 def _prairielearn(table) -> dict:
     """The spec's [prairielearn] table, validated, with defaults."""
-    if not isinstance(table, dict):
-        raise ValueError("spec: 'prairielearn' must be a table")
-    bad = sorted(set(table) - PL_KEYS)
-    if bad:
-        raise ValueError(f"spec: prairielearn: unknown key {bad[0]!r}; expected some of {sorted(PL_KEYS)}")
+    _check_table("prairielearn", table, PL_KEYS)
     kind = table.get("type", "Homework")
     if kind not in ("Homework", "Exam"):
         raise ValueError(f"spec: prairielearn.type must be 'Homework' or 'Exam'; got {kind!r}")
@@ -245,10 +278,30 @@ def exam_seed(secret: bytes, assignment: str, version: int, problem: str) -> int
     return int.from_bytes(digest[:8], "big") >> 1
 
 
+def split_points(points: float, n: int) -> list:
+    """``points`` shared among ``n`` parts in printable amounts: halves if they go round, else tenths.
+
+    The shares sum to ``points`` exactly; larger shares come first.
+
+    Examples
+    --------
+    >>> split_points(5, 3), split_points(4, 2), split_points(1, 3)
+    ([2.0, 1.5, 1.5], [2.0, 2.0], [0.4, 0.3, 0.3])
+    """
+    if n < 1:
+        raise ValueError(f"n: expected at least one part; got {n}")
+    for unit in (0.5, 0.1):
+        units = round(points / unit)
+        if abs(units * unit - points) < 1e-9 and units >= n:
+            base, extra = divmod(units, n)
+            return [round((base + (1 if k < extra else 0)) * unit, 10) for k in range(n)]
+    return [points / n] * n
+
+
 def with_points(instance: Instance, points: float) -> Instance:
-    """The instance with ``points`` shared equally among its parts."""
-    share = points / len(instance.parts)
-    return replace(instance, parts=tuple(replace(p, points=share) for p in instance.parts))
+    """The instance with ``points`` shared among its parts (:func:`split_points`)."""
+    shares = split_points(points, len(instance.parts))
+    return replace(instance, parts=tuple(replace(p, points=x) for p, x in zip(instance.parts, shares)))
 
 
 def instance_for(spec: Spec, problem_index: int, student: str) -> Instance:

@@ -28,10 +28,11 @@ __all__ = [
 ]
 
 
-def screw_steps(S_i, index, frame=Frame.SPACE) -> list:
+def screw_steps(S_i, index, frame=Frame.SPACE, point=None) -> list:
     """How a joint's screw axis is built: ω, q, v = −ω × q + hω (or ω = 0, v for a slider).
 
-    The point q is the point of the axis closest to the frame origin (q = ω × v).
+    The point q is ``point`` (the one the statement names, in the same frame as ``S_i``) when
+    it is on the axis, else the point of the axis closest to the frame origin (q = ω × v).
 
     Examples
     --------
@@ -49,6 +50,8 @@ def screw_steps(S_i, index, frame=Frame.SPACE) -> list:
         ]
     h = float(w @ v)
     q = np.cross(w, v) + 0.0
+    if point is not None and np.allclose(-np.cross(w, np.asarray(point, float)) + h * w, v, rtol=0, atol=1e-9):
+        q = np.asarray(point, dtype=float) + 0.0
     out = [
         Step(f"{label}: revolute, ω", r"\omega_{%d} = %s" % (index, latex_matrix(w)), w),
         Step(f"{label}: a point q on the axis", r"q_{%d} = %s" % (index, latex_matrix(q)), q),
@@ -63,7 +66,7 @@ def screw_steps(S_i, index, frame=Frame.SPACE) -> list:
     return out
 
 
-def _poe_steps(screws, M, theta, frame: Frame):
+def _poe_steps(screws, M, theta, frame: Frame, points=None):
     name = "S" if frame == Frame.SPACE else "B"
     _, cols = screw_columns(name, screws)
     transform_tuple("M", M)  # validates M
@@ -74,7 +77,7 @@ def _poe_steps(screws, M, theta, frame: Frame):
     steps = [Step("Home pose of {b} in {s}", r"M = %s" % latex_matrix(M), M)]
     for i in range(n):
         S_i = screws[:, i]
-        steps += screw_steps(S_i, i + 1, frame)
+        steps += screw_steps(S_i, i + 1, frame, None if points is None else points[i])
         steps.append(Step(f"Joint {i + 1}: matrix form", r"[%s_{%d}] = %s" % (name, i + 1, latex_matrix(twist_matrix(S_i))), twist_matrix(S_i)))
         E = exp_twist(S_i, theta[i])
         steps.append(Step(f"Joint {i + 1}: exponential at θ{i + 1} = {latex_number(theta[i])}",
@@ -88,12 +91,14 @@ def _poe_steps(screws, M, theta, frame: Frame):
     return steps
 
 
-def fk_space_steps(S, M, theta) -> list:
+def fk_space_steps(S, M, theta, points=None) -> list:
     """Steps of T(θ) = e^{[S1]θ1} ⋯ e^{[Sn]θn} M.
 
     Parameters
     ----------
     S : array-like, shape (6, n); M : (4, 4); theta : (n,)
+    points : sequence of n points in {s} or None
+        The points on the axes the statement names (else each axis' point nearest the origin).
 
     Returns
     -------
@@ -106,7 +111,7 @@ def fk_space_steps(S, M, theta) -> list:
     >>> fk_space_steps(S, M, [0.25, 0.5, 0.75])[-1].value[2, 3]
     np.float64(-6.75)
     """
-    return _poe_steps(S, M, theta, Frame.SPACE)
+    return _poe_steps(S, M, theta, Frame.SPACE, points)
 
 
 def fk_body_steps(B, M, theta) -> list:

@@ -9,8 +9,8 @@ import pytest
 MODULES = [f"kinegrade.reference.{m}" for m in ("se3", "poe", "ik", "dh", "analytic_ik", "velocity", "statics")]
 MODULES += [f"kinegrade.grader.{m}" for m in ("parse", "compare", "grading", "analytics")] + ["kinegrade.grader"]
 MODULES += [f"kinegrade.problems.{m}" for m in ("registry", "robots", "spec", "figures", "figures.mpl", "steps", "text", "model",
-                                                 "mistakes")]
-MODULES += ["kinegrade.problems", "kinegrade.solve", "kinegrade.notebooks.answers"]
+                                                 "mistakes", "closed_form_steps", "solution_sets")]
+MODULES += ["kinegrade.problems", "kinegrade.solve", "kinegrade.notebooks.answers", "kinegrade.documents.exam"]
 MODULES += [f"kinegrade.render.{m}" for m in ("html", "latex", "markdown", "answers")]
 
 

@@ -76,9 +76,9 @@ def test_answer_boxes_are_shaped_like_the_answer(exam):
     tex = (out / "version-1" / "exam.tex").read_text()
     inst = exam_instances(spec, 1)[9]  # jacobian-space
     n, m = inst.part("J_s").answer.shape
-    section = tex.split("Problem 10:")[1].split("\\newpage")[0]
+    section = tex.split("Problem 10:")[1].split("Problem 11:")[0]
     grid = section.split("\\begin{tabular}")[1].split("\\end{tabular}")[0]
-    assert grid.count("\\\\[0.55cm]") == n and grid.split("\n")[0].count("p{") == m
+    assert grid.count("\\\\[0.3cm]") == n and grid.split("\n")[0].count("p{") == m
 
 
 def test_markdown_to_latex():
@@ -136,3 +136,107 @@ def test_exam_and_key_commands(tmp_path, capsys):
     assert (tmp_path / "k" / "notes.md").read_text() == "mine"
     assert "grace" not in (tmp_path / "k" / "index.html").read_text()
     assert main(["exam", str(example_spec_path("poe")), "--versions", "0", "--out", str(tmp_path / "e")]) == 2
+
+
+# --- Paper a department would print: the text layer, fonts, points, part and box together -------------------------
+
+_LEADING_PUNCTUATION = re.compile(r"^[.,;:?!)]")
+_TYPING = re.compile(r"typed|\[\[|\[a; ?b|\[a b|pi/2|sqrt\(")
+_POINTS = re.compile(r"\[(\d+(?:\.\d+)?) pt\]|\((\d+(?:\.\d+)?) points\)")
+
+
+def _pages(path):
+    """The text of each page (pdftotext, layout kept)."""
+    return _pdf_text(path).split("\f")
+
+
+@pytest.mark.parametrize("name", ["exam", "key"])
+def test_the_text_layer_reads_as_printed(exam, name):
+    spec, out, _ = exam
+    pdf = out / "version-1" / f"{name}.pdf"
+    text = _pdf_text(pdf)
+    lines = [line.strip() for line in text.splitlines() if line.strip()]
+    starts = [line for line in lines if _LEADING_PUNCTUATION.match(line)]
+    assert not starts, starts[:5]  # no orphaned punctuation: small vectors inline, a display keeps its period
+    assert not _TYPING.search(text), _TYPING.search(text).group(0)  # no online typing rules on paper
+    names = {p.name for inst in exam_instances(spec, 1) for p in inst.parts}
+    ids = [n for n in names if "_" in n or re.search(r"[a-z][0-9]|[a-z][A-Z]", n)]
+    assert len(ids) > 10
+    for n in ids:  # internal part ids (T_sb, theta1, V_mat) never reach the page, not even split as "T _sb"
+        assert not re.search(re.escape(n).replace("_", r"\s*_\s*") + r"(?![A-Za-z])", text), n
+    assert "_" not in text and "theta" not in text and "T_space" not in text
+    printed = [float(a or b) for a, b in _POINTS.findall(text)]
+    assert len(printed) > 40 and all(round(x, 1) == x for x in printed)  # at most one decimal
+    fonts = subprocess.run(["pdffonts", str(pdf)], capture_output=True, text=True, check=True).stdout
+    assert "Type 3" not in fonts and ("Type 1" in fonts or "TrueType" in fonts)  # vector fonts, figures included
+
+
+def test_each_part_label_sits_on_the_page_of_its_answer_box(exam):
+    spec, out, _ = exam
+    pages = _pages(out / "version-1" / "exam.pdf")
+    slots = sum(len(i.parts) for i in exam_instances(spec, 1))
+    seen = 0
+    for page in pages:
+        for tag in re.findall(r"Answer (\d+(?:\([a-z]\))?)", page):
+            seen += 1
+            heads = [line for line in page.splitlines() if re.match(re.escape(tag) + r"\s", line.strip())]
+            assert heads, (tag, page[:300])
+    assert seen == slots
+    tex = (out / "version-1" / "exam.tex").read_text()
+    assert "\\newpage" not in tex.split("\\end{titlepage}")[1]  # problems flow by default (a midterm)
+    assert "\\vspace{5cm}" in tex and "\\vspace{2.5cm}" in tex  # working space sized by each answer
+
+
+def test_points_split_into_printable_amounts():
+    from kinegrade.problems.spec import split_points, with_points
+    from kinegrade import problems
+
+    for total, n in [(5, 3), (10, 3), (1, 3), (7, 2), (2.5, 4), (3, 8)]:
+        shares = split_points(total, n)
+        assert abs(sum(shares) - total) < 1e-9 and all(round(x, 1) == x for x in shares) and min(shares) > 0
+        assert max(shares) - min(shares) <= 0.5 + 1e-9
+    assert split_points(5, 3) == [2.0, 1.5, 1.5]
+    inst = with_points(problems.generate("singularities", seed=1), 5)
+    assert [p.points for p in inst.parts] == [2.0, 1.5, 1.5]
+
+
+def test_page_breaks_and_working_space_are_the_spec_s_to_choose(tmp_path):
+    from kinegrade.problems.spec import spec_from_dict
+
+    base = {"title": "Midterm", "secret": "paper-secret-1", "problems": [{"type": "screw-axis", "working_space": 7},
+                                                                         {"type": "poe-fk"}]}
+    r = write_exam(spec_from_dict(base | {"paper": {"page_break": "problem", "working_space": 3}}), 1, tmp_path / "a")
+    tex = (tmp_path / "a" / "version-1" / "exam.tex").read_text()
+    assert tex.count("\\newpage") == 1 and "\\vspace{7cm}" in tex and "\\vspace{3cm}" in tex
+    pages = _pages(tmp_path / "a" / "version-1" / "exam.pdf")
+    assert r["pdf"] and [i for i, p in enumerate(pages) if "Problem 2:" in p] != [i for i, p in enumerate(pages) if "Problem 1:" in p]
+    for bad, said in [({"page_break": "part"}, "paper.page_break"), ({"working_space": "lots"}, "paper.working_space"),
+                      ({"margins": 1}, "unknown key 'margins'")]:
+        with pytest.raises(ValueError, match=re.escape(said)):
+            spec_from_dict(base | {"paper": bad})
+    with pytest.raises(ValueError, match=r"problems\[0\]\.working_space"):
+        spec_from_dict(base | {"problems": [{"type": "screw-axis", "working_space": -1}]})
+
+
+def test_handouts_are_per_student_without_answers(tmp_path, capsys):
+    (tmp_path / "roster.csv").write_text("student\nada\ngrace\n")
+    spec_path = example_spec_path("ik")
+    assert main(["handout", str(spec_path), "--roster", str(tmp_path / "roster.csv"), "--out", str(tmp_path / "h")]) == 0
+    assert "PDFs built." in capsys.readouterr().out
+    spec = load_spec(spec_path)
+    from kinegrade.problems.spec import instances_for
+
+    for sid in ("ada", "grace"):
+        md = (tmp_path / "h" / f"{sid}.md").read_text()
+        text = _pdf_text(tmp_path / "h" / f"{sid}.pdf")
+        assert md.count("## Problem") == len(spec.problems) and "Answer 1" in text and "Worked solution" not in text
+        for inst in instances_for(spec, sid):
+            for part in inst.parts:  # the statement data is there, the answers are not
+                if part.kind == Kind.JOINT_ANGLE_SET:
+                    for x in part.answer.ravel():
+                        if abs(x) > 0.1 and not float(x).is_integer():
+                            assert latex_number(x) not in md and latex_number(x) not in text, (sid, inst.type, x)
+        assert "figures/" in md and all((tmp_path / "h" / f).is_file() for f in re.findall(r"\((figures/[^)]+)\)", md))
+    assert (tmp_path / "h" / "ada.md").read_text() != (tmp_path / "h" / "grace.md").read_text()
+    assert main(["handout", str(spec_path), "--out", str(tmp_path / "s"), "--no-pdf"]) == 0
+    assert (tmp_path / "s" / "sample-student.md").is_file() and not (tmp_path / "s" / "sample-student.pdf").exists()

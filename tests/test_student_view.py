@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from kinegrade import problems
-from kinegrade.documents.exam import exam_problem, key_problem
+from kinegrade.documents.exam import document_latex, exam_problem, key_problem
+from kinegrade.documents.handout import handout_markdown
 from kinegrade.documents.keys import key_html
 from kinegrade.documents.problemset import instance_markdown
 from kinegrade.grader import grade
@@ -58,7 +59,8 @@ def _outputs(inst):
     exam = "\n".join([page["statement"]] + [f"{p['prompt']} {p['body']} " + " ".join(c["text"] for c in p["choices"])
                                           for p in page["parts"]])
     figure = render_svg(view.figure) if view.figure is not None else ""
-    return {"notebook": nb, "PrairieLearn panel": panel, "exam": exam, "figure": figure}
+    handout = handout_markdown(spec, "ada", [view], {}) + document_latex(spec, [page], "Handout for ada", False, view.points, cover=False)
+    return {"notebook": nb, "PrairieLearn panel": panel, "exam": exam, "figure": figure, "handout": handout}
 
 
 def _written_forms(a):
@@ -71,6 +73,7 @@ def _written_forms(a):
 
 _BMATRIX = re.compile(r"\\begin\{bmatrix\}(.*?)\\end\{bmatrix\}", re.S)
 _LIST = re.compile(r"\[\[[-0-9., \[\]e]+\]\]")
+_TRANSPOSED_ROW = re.compile(r"\[([-0-9.,\\ ]+)\]\^\{T\}")  # a column vector set inline on paper: [1,\ 0,\ -2]^{T}
 
 
 def _matrices(text):
@@ -80,6 +83,11 @@ def _matrices(text):
         try:
             rows = [[float(x) for x in r.split("&")] for r in m.group(1).split("\\\\")]
             out.append(np.array(rows))
+        except ValueError:
+            continue
+    for m in _TRANSPOSED_ROW.finditer(text):
+        try:
+            out.append(np.array([[float(x.strip(" \\"))] for x in m.group(1).split(",")]))
         except ValueError:
             continue
     for m in _LIST.finditer(text):

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import io
+import re
 from pathlib import Path
 
 from ..files import atomic_write
@@ -24,46 +25,102 @@ from ..templating import render
 from .pdf import build_pdf
 
 CONVENTIONS = r"Twists and screws are $[\omega; v]$; vectors are columns; angles in radians unless stated."
+INSTRUCTIONS = ("Show your working in the space under each part and write your final answer in its box. "
+                "Give numbers to at least three significant figures.")
+
+_LETTER = re.compile(r"^\(([a-z])\)\s*")
 
 
-def answer_box(slot) -> str:
-    """An empty box shaped like the answer: one cell per entry (a line for a number)."""
+def working_space(slot, cm=None) -> float:
+    """Room for working (cm) before a part's answer box: ``cm`` if given, else sized by the answer.
+
+    Examples
+    --------
+    >>> from kinegrade.problems.model import Kind, Slot, Tolerance
+    >>> working_space(Slot("T", "", Kind.MATRIX, 4, 4, 1.0, Tolerance())), working_space(Slot("c", "", Kind.CHOICE, 1, 1, 1.0, Tolerance()))
+    (5.0, 0.0)
+    """
+    if cm is not None:
+        return float(cm)
+    if slot.kind == Kind.CHOICE:
+        return 0.0
+    if slot.kind == Kind.COUNT:
+        return 1.5
     if slot.kind.is_number or (slot.rows, slot.columns) == (1, 1):
-        return r"\fbox{\rule{0pt}{0.9cm}\rule{4cm}{0pt}}"
+        return 2.5
+    if slot.columns == 1:
+        return 3.5
+    return 5.0
+
+
+def answer_box(slot, tag: str = "") -> str:
+    """An empty box shaped like the answer (one cell per entry; a line for a number), headed "Answer ``tag``"."""
+    head = r"{\footnotesize\sffamily Answer %s}\\[2pt]" % tag
+    if slot.kind.is_number or (slot.rows, slot.columns) == (1, 1):
+        return head + r"\fbox{\rule{0pt}{0.9cm}\rule{5cm}{0pt}}"
     n, m = slot.rows, slot.columns
     if slot.kind == Kind.JOINT_ANGLE_SET:
         m = 2 if n <= 3 else 8  # room for every solution there can be, whatever this variant's count
     width = min(1.7, (15.5 - 0.45 * m) / m)  # cells plus their padding fit the 17 cm text width
-    row = " & ".join([""] * m) + r" \\[0.55cm] \hline"
-    return ("\\begin{center}\\begin{tabular}{|" + ("p{%.2fcm}|" % width) * m + "}\\hline\n" + "\n".join([row] * n) +
-            "\n\\end{tabular}\\end{center}")
+    row = " & ".join([""] * m) + r" \\[0.3cm] \hline"
+    return (head + "\n\\begin{tabular}{|" + ("p{%.2fcm}|" % width) * m + "}\\hline\n" + "\n".join([row] * n) +
+            "\n\\end{tabular}")
 
 
-def _part(slot, body) -> dict:
-    return {"label": f"${symbol(slot.name)}$", "points": points(slot.points), "prompt": inline_latex(slot.prompt),
-            "choices": [{"number": c.number, "text": text(c.text)} for c in slot.choices], "body": body}
+def _tags(view, number: int) -> list:
+    """Each part's printed tag: "3" for a one-part problem, else "3(a)", "3(b)", ... (the prompt's own letter)."""
+    if len(view.slots) == 1:
+        return [str(number)]
+    out = []
+    for k, slot in enumerate(view.slots):
+        m = _LETTER.match(slot.prompt)
+        out.append(f"{number}({m.group(1) if m else 'abcdefghijklmnopqrstuvwxyz'[k]})")
+    return out
 
 
-def exam_problem(view: StudentView, number: int, title: str, figure: str | None) -> dict:
-    """One exam problem's data for the template: statement, figure and answer boxes; no key."""
+def _part(slot, tag, body, space=0.0) -> dict:
+    return {"tag": tag, "points": points(slot.points), "prompt": inline_latex(_LETTER.sub("", slot.prompt, count=1)),
+            "choices": [{"number": c.number, "text": text(c.text)} for c in slot.choices], "body": body,
+            "space": f"{space:g}cm" if space else ""}
+
+
+def exam_problem(view: StudentView, number: int, title: str, figure: str | None, space=None) -> dict:
+    """One exam problem's data for the template: statement, figure, working space and answer boxes; no key.
+
+    ``space``: cm of working space before each box (None: sized by each answer).
+    """
     if not isinstance(view, StudentView):
         raise TypeError("exam_problem takes a StudentView: the exam is built from the student view only")
+    parts = [_part(s, t, answer_box(s, t), working_space(s, space)) for s, t in zip(view.slots, _tags(view, number))]
     return {"number": number, "title": text(title), "points": points(view.points), "statement": markdown_latex(view.statement),
-            "figure": figure, "parts": [_part(s, answer_box(s)) for s in view.slots], "steps": ""}
+            "figure": figure, "parts": parts, "steps": ""}
 
 
 def key_problem(kv: KeyView, number: int, title: str, figure: str | None) -> dict:
     """One key problem's data: the statement, each part's answer, and the worked steps."""
     view = kv.student
-    parts = [_part(s, fit(f"{symbol(s.name)} = {answer_latex(kv.part(s.name))}")) for s in view.slots]
+    parts = [_part(s, t, fit(f"{symbol(s.name)} = {answer_latex(kv.part(s.name))}")) for s, t in zip(view.slots, _tags(view, number))]
     return {"number": number, "title": text(title), "points": points(view.points), "statement": markdown_latex(view.statement),
             "figure": figure, "parts": parts, "steps": steps_latex(kv.steps)}
 
 
-def document_latex(spec: Spec, problems: list, heading: str, key: bool, total: float) -> str:
-    """The whole document: a cover page (name, ID, points per problem), then the problems."""
+def document_latex(spec: Spec, problems: list, heading: str, key: bool, total: float, cover: bool = True) -> str:
+    """The whole document: a cover page (name, ID, points per problem), then the problems.
+
+    Problems flow from page to page (``spec.paper["page_break"] == "none"``) or each starts a
+    new page (``"problem"``); a part's label, working space and box never split across pages.
+    """
     return render("latex", "exam/document.tex.j2", title=text(spec.title), course=text(spec.course), heading=text(heading),
-                  key=key, problems=problems, total=points(total), conventions=CONVENTIONS)
+                  key=key, problems=problems, total=points(total), conventions=CONVENTIONS, instructions=INSTRUCTIONS,
+                  page_break=spec.paper["page_break"] == "problem", cover=cover)
+
+
+def _space(spec: Spec, k: int):
+    """The working space asked for problem ``k`` (0-based): its own, else the spec's, else None (auto)."""
+    own = spec.problems[k].working_space
+    if own is not None:
+        return own
+    return None if spec.paper["working_space"] == "auto" else spec.paper["working_space"]
 
 
 def write_exam(spec: Spec, versions: int, out_dir, pdf=True) -> dict:
@@ -82,7 +139,8 @@ def write_exam(spec: Spec, versions: int, out_dir, pdf=True) -> dict:
                 atomic_write(vdir / f"figure-{k}.pdf", render_figure(inst.figure, "pdf"))
                 figures[k] = f"figure-{k}.pdf"
             rows.append({"version": v, "problem": k, "id": spec.problems[k - 1].id, "type": inst.type, "seed": inst.seed})
-        exam = [exam_problem(i.student_view(), k, p.title, figures.get(k)) for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
+        exam = [exam_problem(i.student_view(), k, p.title, figures.get(k), _space(spec, k - 1))
+                for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
         key = [key_problem(i.key_view(), k, p.title, figures.get(k)) for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
         for name, problems, is_key in (("exam", exam, False), ("key", key, True)):
             tex = vdir / f"{name}.tex"

@@ -40,7 +40,7 @@ RUNTIME = (
     "reference/dh.py", "reference/ik.py", "reference/poe.py", "reference/se3.py",
     "reference/statics.py", "reference/velocity.py",
     "problems/__init__.py", "problems/model.py", "problems/registry.py", "problems/robots.py", "problems/options.py",
-    "problems/text.py", "problems/steps.py", "problems/mistakes.py", "problems/solution_sets.py", "problems/figures/__init__.py",
+    "problems/text.py", "problems/steps.py", "problems/closed_form_steps.py", "problems/mistakes.py", "problems/solution_sets.py", "problems/figures/__init__.py",
     "problems/catalogue/__init__.py", "problems/catalogue/screws.py", "problems/catalogue/poe.py",
     "problems/catalogue/jacobians.py", "problems/catalogue/dh.py", "problems/catalogue/velocity.py",
     "problems/catalogue/statics.py", "problems/catalogue/ik.py",

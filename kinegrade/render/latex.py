@@ -26,25 +26,62 @@ def text(s: str) -> str:
     return out.replace("\u03b8\u0307", r"\ensuremath{\dot\theta}").replace("\u0307", "")  # θ̇ is θ + a combining dot
 
 
-def fit(tex: str) -> str:
-    """Display math that never overflows the line."""
-    return r"\[\adjustbox{max width=\linewidth}{$\displaystyle " + tex + r"$}\]"
+def fit(tex: str, after: str = "") -> str:
+    """Display math that never overflows the line; ``after`` (punctuation) is set inside it, so no line starts with it."""
+    return r"\[\adjustbox{max width=\linewidth}{$\displaystyle " + tex + (r"\,\text{" + after + "}" if after else "") + r"$}\]"
+
+
+_BMATRIX = re.compile(r"\\begin\{bmatrix\}(.*?)\\end\{bmatrix\}", re.S)
+_PUNCTUATION = re.compile(r"^[.,;:?!)]+")
+
+
+def inline_columns(tex: str) -> str:
+    r"""Column vectors of up to 6 entries written as transposed rows, so a sentence keeps them inline.
+
+    Examples
+    --------
+    >>> inline_columns(r"q = \begin{bmatrix} 1 \\ 0 \\ -2 \end{bmatrix}")
+    'q = [1,\\ 0,\\ -2]^{T}'
+    """
+    def row(m):
+        body = m.group(1)
+        entries = [e.strip() for e in body.split(r"\\")]
+        if "&" in body or len(entries) > 6:
+            return m.group(0)
+        return "[" + r",\ ".join(entries) + "]^{T}"
+    return _BMATRIX.sub(row, tex)
 
 
 def _wide(tex: str) -> bool:
-    return "begin{bmatrix}" in tex or len(tex) > 60
+    """A matrix of more than one row, or a formula longer than about a third of a line."""
+    if any(r"\\" in m.group(1) for m in _BMATRIX.finditer(tex)):
+        return True
+    return len(re.sub(r"\\[A-Za-z]+|[{}&^_ ]", "", tex)) > 40
 
 
 def inline_latex(s: str) -> str:
-    """One line of the dialect as LaTeX."""
+    """One line of the dialect as LaTeX: small vectors inline, matrices displayed with their punctuation."""
     out = []
-    for sp in spans(s):
+    items = spans(s)
+    skip = 0
+    for k, sp in enumerate(items):
         if sp.kind == SpanKind.TEXT:
-            out.append(text(sp.text))
-        elif sp.kind == SpanKind.MATH:
-            out.append(fit(sp.text) if _wide(sp.text) else f"${sp.text}$")
-        elif sp.kind == SpanKind.DISPLAY_MATH:
-            out.append(fit(sp.text))
+            out.append(text(sp.text[skip:]))
+            skip = 0
+            continue
+        skip = 0
+        if sp.kind in (SpanKind.MATH, SpanKind.DISPLAY_MATH):
+            math = inline_columns(sp.text) if sp.kind == SpanKind.MATH else sp.text
+            if sp.kind == SpanKind.MATH and not _wide(math):
+                out.append(f"${math}$")
+                continue
+            nxt = items[k + 1] if k + 1 < len(items) and items[k + 1].kind == SpanKind.TEXT else None
+            m = _PUNCTUATION.match(nxt.text) if nxt else None
+            if m:
+                skip = m.end() + (len(nxt.text[m.end():]) - len(nxt.text[m.end():].lstrip()))
+            if out and out[-1].endswith(" "):
+                out[-1] = out[-1].rstrip()
+            out.append(fit(math, text(m.group(0)) if m else ""))
         elif sp.kind == SpanKind.CODE:
             out.append(r"\texttt{" + text(sp.text) + "}")
         elif sp.kind == SpanKind.STRONG:

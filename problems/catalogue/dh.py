@@ -96,7 +96,7 @@ def dh_jacobian(rng, robot, convention, joints, n, hand):
                 Mistake("dh-convention-swapped", ref.jacobian_dh(_other_chain(chain), q)), Mistake("sign-flipped", -J)]
     frames = ref.frames_dh(chain, q)
     steps = [Step(f"Frame {i}", r"{}^0T_{%d} = %s" % (i, tex(F)), F) for i, F in enumerate(frames)]
-    steps.append(Step("Columns: [z × (o_n − o); z] for revolute, [z; 0] for prismatic joints", r"J = %s" % tex(J), J))
+    steps.append(Step(r"Columns: $[z_i \times (o_n - o_i);\ z_i]$ for revolute, $[z_i;\ 0]$ for prismatic joints", r"J = %s" % tex(J), J))
     statement = (f"The {rb.name} has the following {chain.convention} DH table:\n\n{dh_text(chain)}\n\n"
                  f"At {angles_text(q, chain.joints)}, find the geometric Jacobian $J = \\begin{{bmatrix}} J_v \\\\ J_\\omega \\end{{bmatrix}}$ "
                  f"(rows $[v; \\omega]$: the velocity of the origin of frame {rb.n} and the angular velocity, in base-frame axes).")

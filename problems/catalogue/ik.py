@@ -8,6 +8,7 @@ import numpy as np
 
 from ... import reference as ref
 from .. import steps as rs
+from ..closed_form_steps import planar_2r_steps, planar_3r_steps, spherical_wrist_steps
 from ..model import Figure, IKCheck, Kind, Mistake, Step, Tolerance, part
 from ..options import dh_given, pick_robot, require_conditioned, require_generic_rank, robot_given, with_convention
 from ..solution_sets import check_solution_set
@@ -118,9 +119,7 @@ def ik_planar_2r(rng, case):
     statement = (f"A planar 2R arm has link lengths $l_1 = {num(l[0])}$, $l_2 = {num(l[1])}$. Its tip must reach "
                  f"$(x, y) = ({num(x, GIVEN_DIGITS)}, {num(y, GIVEN_DIGITS)})$. "
                  f"How many solutions $(\\theta_1, \\theta_2)$ are there, and what are they (radians)?")
-    c2 = (x * x + y * y - l[0] ** 2 - l[1] ** 2) / (2 * l[0] * l[1])
-    steps = [Step("Law of cosines", r"c_2 = \frac{x^2 + y^2 - l_1^2 - l_2^2}{2 l_1 l_2} = %s" % num(c2))]
-    steps += rs.ik_branch_steps(sols)
+    steps = planar_2r_steps(l[0], l[1], x, y)
     return Draft({"link_lengths": list(l), "target": [x, y]}, statement, _count_and_set(sols, 2, ik_check(rb, T, position_only=True)),
                  steps, Figure(rb.to_dict()))
 
@@ -150,8 +149,7 @@ def ik_planar_3r(rng):
     statement = (f"A planar 3R arm has link lengths ${', '.join(num(v) for v in l)}$. Find every $(\\theta_1, \\theta_2, \\theta_3)$ that puts its tool at "
                  f"$(x, y) = ({num(x, GIVEN_DIGITS)}, {num(y, GIVEN_DIGITS)})$ with orientation "
                  f"$\\phi = \\theta_1 + \\theta_2 + \\theta_3 = {degrees(phi)}$.")
-    steps = [Step("Wrist point", r"(x_w, y_w) = (x - l_3\cos\phi,\ y - l_3\sin\phi) = (%s, %s)" % (num(x - l[2] * np.cos(phi)), num(y - l[2] * np.sin(phi))))]
-    steps += rs.ik_branch_steps(sols)
+    steps = planar_3r_steps(l, x, y, phi)
     return Draft({"link_lengths": list(l), "target": [x, y, phi]}, statement, _count_and_set(sols, 3, ik_check(rb, T)), steps,
                  Figure(rb.to_dict()))
 
@@ -201,7 +199,7 @@ def ik_spherical_wrist(rng, robot, convention):
     statement = (f"The {rb.name} has the {rb.convention} DH table\n\n{dh_text(rb.chain)}\n\n"
                  f"Find all joint vectors $q$ with ${{}}^0T_6(q) = {tex(T_shown, GIVEN_DIGITS)}$ (radians), by kinematic decoupling: "
                  f"the wrist centre fixes $q_1, q_2, q_3$, then ${{}}^3R_6 = ({{}}^0R_3)^T R$ gives two wrist solutions each.")
-    steps = rs.ik_branch_steps(sols)
+    steps = spherical_wrist_steps(rb.chain, T, sols)
     return Draft(dh_given(rb) | {"T_sd": T_shown}, statement, _count_and_set(sols, 6, ik_check(rb, T)), steps, Figure(rb.to_dict()))
 
 
@@ -223,7 +221,14 @@ def workspace_planar(rng, robot):
                  part("count", "(c) number of solutions", Kind.COUNT, [[float(count)]])]
         if r_min == 0:
             raise IllPosed("equal links: no hole, the inner radius is 0")
-        steps = [Step("Reach", r"r_{max} = l_1 + l_2 = %s,\ r_{min} = |l_1 - l_2| = %s" % (num(r_max), num(r_min)))]
+        where = ("inside the annulus: two solutions, elbow up and elbow down" if count == 2
+                 else "outside the annulus: no solution")
+        steps = [Step("Outer radius: the arm stretched out ($\\theta_2 = 0$)", r"r_{max} = l_1 + l_2 = %s" % num(r_max), r_max),
+                 Step("Inner radius: the arm folded back ($\\theta_2 = \\pi$)", r"r_{min} = |l_1 - l_2| = %s" % num(r_min), r_min),
+                 Step(f"Every point with $r_{{min}} < r < r_{{max}}$ is reached twice; $r = {num(r)}$ is {where}",
+                      r"%s < %s < %s \ \Rightarrow\ %d" % ((num(r_min), num(r), num(r_max), count) if count == 2 else
+                                                            ((num(r), num(r_min), num(r_max), 0) if r < r_min else (num(r_min), num(r_max), num(r), 0))),
+                      float(count))]
     else:
         l1, l2 = nice_link_lengths(rng, 2)
         l3 = float(rng.choice([0.25, 0.5]))
@@ -240,8 +245,12 @@ def workspace_planar(rng, robot):
                  part("d_max", "(c) $d_{max}$", Kind.SCALAR, [[d_max]]), part("d_min", "(d) $d_{min}$", Kind.SCALAR, [[d_min]])]
         if r_min == 0:
             raise IllPosed("no hole")
-        steps = [Step("Reachable", r"r_{max} = l_1 + l_2 + l_3,\ r_{min} = \max(0, l_{max} - (\textstyle\sum l - l_{max}))"),
-                 Step("Dexterous: the wrist circle of radius l3 must fit in the 2R annulus",
-                         r"d_{max} = l_1 + l_2 - l_3 = %s,\ d_{min} = |l_1 - l_2| + l_3 = %s" % (num(d_max), num(d_min)))]
+        steps = [Step("Reachable: stretched out, and folded back as far as the longest link allows",
+                      r"r_{max} = l_1 + l_2 + l_3 = %s,\ r_{min} = \max(0,\ l_{max} - (\textstyle\sum l - l_{max})) = %s" % (num(r_max), num(r_min)),
+                      np.array([r_max, r_min])),
+                 Step(r"Dexterous: as $\phi$ turns, the wrist point runs round a circle of radius $l_3$ about the tool point; "
+                      r"that circle must stay in the 2R annulus $|l_1 - l_2| \le \rho \le l_1 + l_2$, so $r + l_3 \le l_1 + l_2$ "
+                      r"and $r - l_3 \ge |l_1 - l_2|$",
+                      r"d_{max} = l_1 + l_2 - l_3 = %s,\ d_{min} = |l_1 - l_2| + l_3 = %s" % (num(d_max), num(d_min)), np.array([d_max, d_min]))]
     given = {"link_lengths": list(l) if robot == "planar-2r" else [l1, l2, l3]} | ({"r": r} if robot == "planar-2r" else {})
     return Draft(given, statement, parts, steps, Figure(rb.to_dict()))

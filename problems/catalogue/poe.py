@@ -51,7 +51,7 @@ def poe_screws(rng, robot, joints, n):
         part("S", "(a) $S$, 6×n", Kind.MATRIX, S, [Mistake("space-body-swapped", B), Mistake("twist-order-swapped", swap_halves(S)), v_sign_mistake(S)]),
         part("B", "(b) $\\mathcal B$, 6×n", Kind.MATRIX, B, [Mistake("space-body-swapped", S), Mistake("twist-order-swapped", swap_halves(B)), v_sign_mistake(B)]),
     ]
-    steps = [s for i in range(rb.n) for s in rs.screw_steps(S[:, i], i + 1)]
+    steps = [s for i in range(rb.n) for s in rs.screw_steps(S[:, i], i + 1, point=rb.joints[i].point)]
     steps.append(Step("Body screws", r"\mathcal B = [\mathrm{Ad}_{M^{-1}}] S = %s" % tex(B)))
     return Draft(robot_given(rb, screws=()), statement, parts, steps, Figure(rb.to_dict()))
 
@@ -72,7 +72,7 @@ def poe_fk(rng, robot, joints, n, form):
                 Mistake("space-body-swapped", body_with_space)] + matrix_mistakes(T, transform=True)
     if form == "space":
         given = "the space screw axes $S$ and $M$"
-        steps = rs.fk_space_steps(S, M, theta)
+        steps = rs.fk_space_steps(S, M, theta, [j.point for j in rb.joints])
     else:
         given = "the body screw axes $\\mathcal B$ and $M$"
         steps = rs.fk_body_steps(B, M, theta)

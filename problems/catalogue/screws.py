@@ -6,6 +6,7 @@ import numpy as np
 
 from ... import reference as ref
 from ..mistakes import matrix_mistakes, swap_halves, twist_mistakes
+from ..closed_form_steps import matrix_log_steps
 from ..model import Kind, Mistake, Step, column, part
 from ..options import HAND
 from ..registry import Draft, IllPosed, Option, register
@@ -145,9 +146,7 @@ def matrix_log(rng, case, hand):
     parts = [part("S", "The unit screw axis $S$", Kind.SCREW, S_key, twist_mistakes(S_key)),
              part("theta", "The distance $\\theta$", Kind.SCALAR, [[theta_key]],
                   [Mistake("degrees", [[np.degrees(theta_key)]])] + _wrapped_angles(theta_key) if case != "translation" else [])]
-    steps = [Step("Rotation angle from the trace", r"\cos\theta = \frac{\operatorname{tr} R - 1}{2},\ \theta = %s" % num(theta_key)),
-             Step("Screw axis", r"S = %s" % tex(S_key))] if case != "translation" else [
-             Step("R = I: a pure translation", r"\omega = 0,\ \theta = \|p\| = %s,\ v = p/\|p\|" % num(theta_key))]
+    steps = matrix_log_steps(T, S_key)
     return Draft({"T": T_shown}, statement, parts, steps)
 
 
@@ -174,9 +173,9 @@ def adjoint_twist(rng, hand):
                  f"Find its body twist $\\mathcal V_b'$.\n\nUse $[\\mathrm{{Ad}}_T] = \\begin{{bmatrix}} R & 0 \\\\ {{[p]}}R & R\\end{{bmatrix}}$. {CONVENTION_NOTE}")
     parts = [part("V_s", "(a) $\\mathcal V_s$", Kind.TWIST, V_s, twist_mistakes(V_s, Ad_inv @ V_b)),
              part("V_b_prime", "(b) $\\mathcal V_b'$", Kind.TWIST, V_b2, twist_mistakes(V_b2, Ad @ V_s2))]
-    steps = [Step("The adjoint of T_sb", r"[\mathrm{Ad}_{T_{sb}}] = %s" % tex(Ad)),
+    steps = [Step("The adjoint of $T_{sb}$", r"[\mathrm{Ad}_{T_{sb}}] = %s" % tex(Ad)),
              Step("(a)", r"\mathcal V_s = [\mathrm{Ad}_{T_{sb}}]\mathcal V_b = %s" % tex(V_s)),
-             Step("(b) with T_bs = T_sb⁻¹", r"\mathcal V_b' = [\mathrm{Ad}_{T_{bs}}]\mathcal V_s' = %s" % tex(V_b2))]
+             Step("(b) with $T_{bs} = T_{sb}^{-1}$", r"\mathcal V_b' = [\mathrm{Ad}_{T_{bs}}]\mathcal V_s' = %s" % tex(V_b2))]
     return Draft({"T_sb": T_sb, "V_b": V_b, "V_s_prime": V_s2}, statement, parts, steps)
 
 
@@ -195,6 +194,6 @@ def wrench_transform(rng, hand):
                 Mistake("inverse", column(ref.adjoint(ref.inverse_transform(T_ba)).T @ F_b)),
                 Mistake("twist-order-swapped", swap_halves(F_a), "Wrenches are ordered [m; f], moment first."),
                 Mistake("sign-flipped", -column(F_a))]
-    steps = [Step("The adjoint of T_ba", r"[\mathrm{Ad}_{T_{ba}}] = %s" % tex(Ad)),
-             Step("Power is frame-invariant, so F_a = Adᵀ F_b", r"\mathcal F_a = [\mathrm{Ad}_{T_{ba}}]^T \mathcal F_b = %s" % tex(F_a))]
+    steps = [Step("The adjoint of $T_{ba}$", r"[\mathrm{Ad}_{T_{ba}}] = %s" % tex(Ad)),
+             Step(r"Power is frame-invariant, so $\mathcal F_a = [\mathrm{Ad}_{T_{ba}}]^T \mathcal F_b$", r"\mathcal F_a = [\mathrm{Ad}_{T_{ba}}]^T \mathcal F_b = %s" % tex(F_a))]
     return Draft({"T_ba": T_ba, "F_b": F_b}, statement, [part("F_a", "$\\mathcal F_a = [m_a; f_a]$", Kind.VECTOR, F_a, mistakes)], steps)

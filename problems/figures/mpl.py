@@ -60,7 +60,8 @@ def render(figure_or_scene, fmt="png") -> bytes:
     if fmt == "png":
         fig.savefig(buf, format="png", dpi=150, metadata={"Software": None})
     elif fmt == "pdf":
-        fig.savefig(buf, format="pdf", metadata={"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None})
+        with matplotlib.rc_context({"pdf.fonttype": 42}):  # TrueType, not Type 3 bitmaps: clean print and copyable text
+            fig.savefig(buf, format="pdf", metadata={"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None})
     elif fmt == "svg":
         fig.savefig(buf, format="svg", metadata={"Date": None})
     else:

@@ -1,0 +1,70 @@
+"""Student handouts: each student's variants with room to work, and no answer (PDF and Markdown).
+
+    kinegrade handout SPEC [--roster ROSTER.csv] --out DIR
+        DIR/<student>.pdf, <student>.tex, <student>.md, DIR/figures/; one sample variant without a roster
+
+Built from :class:`~kinegrade.problems.model.StudentView` objects only: statements, figures,
+given data and answer space. The sample variant is the one ``kinegrade key`` writes without a
+roster, so a handout and its key match.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+from ..files import atomic_write
+from ..problems.figures.mpl import render as render_figure
+from ..problems.model import StudentView
+from ..problems.spec import Spec, instances_for
+from ..render.answers import shape_words
+from ..render.markdown import inline_markdown, markdown_text
+from ..templating import render
+from .exam import _space, document_latex, exam_problem
+from .keys import SAMPLE
+from .pdf import build_pdf
+
+
+def handout_markdown(spec: Spec, student: str, views, figures: dict) -> str:
+    """One student's handout as Markdown: per problem its statement, figure and parts (what to give, points)."""
+    if not all(isinstance(v, StudentView) for v in views):
+        raise TypeError("handout_markdown takes StudentViews: a handout is built from the student view only")
+    problems = []
+    for k, (view, p) in enumerate(zip(views, spec.problems), 1):
+        parts = [{"prompt": inline_markdown(s.prompt), "points": f"{s.points:g}", "shape": shape_words(s),
+                  "choices": s.choices} for s in view.slots]
+        problems.append({"number": k, "title": p.title, "points": f"{view.points:g}", "statement": markdown_text(view.statement),
+                         "figure": figures.get(k), "parts": parts})
+    return render("markdown", "handout/handout.md.j2", title=spec.title, course=spec.course, student=student, problems=problems)
+
+
+def write_handouts(spec: Spec, students, out_dir, pdf: bool = True, jobs: int | None = None) -> dict:
+    """Each student's handout (or the sample variant's) as Markdown, LaTeX and PDF."""
+    out = Path(out_dir)
+    students = list(students)
+    texs = []
+    for sid in students:
+        views = [i.student_view() for i in instances_for(spec, sid)]
+        pngs, pdfs = {}, {}
+        for k, view in enumerate(views, 1):
+            if view.figure is not None:
+                stem = f"figures/{sid}-{k}"
+                atomic_write(out / f"{stem}.png", render_figure(view.figure, "png"))
+                atomic_write(out / f"{stem}.pdf", render_figure(view.figure, "pdf"))
+                pngs[k], pdfs[k] = f"{stem}.png", f"{stem}.pdf"
+        atomic_write(out / f"{sid}.md", handout_markdown(spec, sid, views, pngs))
+        problems = [exam_problem(v, k, p.title, pdfs.get(k), _space(spec, k - 1))
+                    for k, (v, p) in enumerate(zip(views, spec.problems), 1)]
+        tex = out / f"{sid}.tex"
+        atomic_write(tex, document_latex(spec, problems, f"Handout for {sid}", False, sum(v.points for v in views), cover=False))
+        texs.append(tex)
+    messages = []
+    if pdf:
+        with ThreadPoolExecutor(max_workers=jobs or min(4, os.cpu_count() or 1)) as pool:
+            messages = [r.message for r in pool.map(build_pdf, texs)]
+    built = pdf and bool(messages) and all(m == "ok" for m in messages)
+    return {"out": out, "handouts": len(students), "pdf": built, "message": next((m for m in messages if m != "ok"), "ok")}
+
+
+__all__ = ["SAMPLE", "handout_markdown", "write_handouts"]
