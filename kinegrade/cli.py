@@ -199,7 +199,7 @@ def _cmd_export_prairielearn(args):
     from .prairielearn.export import export_course
     from .problems.spec import load_spec
 
-    report = export_course(load_spec(args.spec), args.out)
+    report = export_course(load_spec(args.spec), args.out, workspace=args.workspace)
     print(f"{'created' if report.created_course else 'updated'} course {report.course}: {len(report.questions)} questions")
     for qid in report.questions:
         print(f"  questions/{qid}")
@@ -355,6 +355,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = exsub.add_parser("prairielearn", help="PrairieLearn questions (merged into a course, or a new one)")
     p.add_argument("spec", metavar="SPEC")
     p.add_argument("--out", required=True, metavar="COURSE_DIR")
+    p.add_argument("--workspace", action="store_true",
+                   help="Jupyter workspace questions: each variant opens a JupyterLab with its workbook and ikin_api.py "
+                        "(or set workspace = true on a problem in the spec)")
     p.set_defaults(func=_cmd_export_prairielearn)
 
     p = sub.add_parser("pl-test", help="run PrairieLearn questions locally as PrairieLearn does")

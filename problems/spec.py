@@ -46,7 +46,7 @@ PAPER_KEYS = {"page_break", "working_space"}
 PAPER_DEFAULTS = {"page_break": "none", "working_space": "auto"}
 PL_KEYS = {"type", "set", "number", "course_instance", "release", "due"}
 _DATE = re.compile(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\Z")
-PROBLEM_KEYS = {"type", "points", "title", "options", "id", "working_space"}
+PROBLEM_KEYS = {"type", "points", "title", "options", "id", "working_space", "workspace"}
 
 
 @dataclass(frozen=True)
@@ -59,6 +59,7 @@ class ProblemSpec:
     title: str
     options: dict
     working_space: float | None = None  # cm of room for working before each answer box on paper (None: the spec's)
+    workspace: bool = False  # PrairieLearn: a Jupyter workspace question
 
 
 @dataclass(frozen=True)
@@ -184,8 +185,12 @@ def spec_from_dict(data: dict, base_dir=".") -> Spec:
         space = item.get("working_space")
         if space is not None:
             _check_working_space(f"{where}.working_space", space)
+        workspace = item.get("workspace", False)
+        if not isinstance(workspace, bool):
+            raise ValueError(f"spec: {where}.workspace must be true or false (a PrairieLearn Jupyter workspace question); "
+                             f"got {workspace!r}")
         problems.append(ProblemSpec(pid, type_id, float(points), str(item.get("title", pt.title)), options,
-                                    None if space is None else float(space)))
+                                    None if space is None else float(space), workspace))
     return Spec(title.strip(), course, tuple(problems), secret, assignment, "id" in data, _prairielearn(data.get("prairielearn", {})),
                 _paper(data.get("paper", {})))
 

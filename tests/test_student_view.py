@@ -21,6 +21,7 @@ from kinegrade.grader import grade
 from kinegrade.notebooks.assign import student_notebook
 from kinegrade.prairielearn import runtime
 from kinegrade.prairielearn.worker import element_prepare, elements, render_mustache
+from kinegrade.prairielearn.workspace import workspace_files
 from kinegrade.problems.figures import render_svg
 from kinegrade.problems.model import Kind, StudentView
 from kinegrade.problems.spec import spec_from_dict
@@ -60,7 +61,9 @@ def _outputs(inst):
                                           for p in page["parts"]])
     figure = render_svg(view.figure) if view.figure is not None else ""
     handout = handout_markdown(spec, "ada", [view], {}) + document_latex(spec, [page], "Handout for ada", False, view.points, cover=False)
-    return {"notebook": nb, "PrairieLearn panel": panel, "exam": exam, "figure": figure, "handout": handout}
+    workspace = "\n".join(f.get("contents") or "" for f in workspace_files(view, inst.title))  # the PL JupyterLab workbook
+    return {"notebook": nb, "PrairieLearn panel": panel, "exam": exam, "figure": figure, "handout": handout,
+            "PrairieLearn workspace": workspace}
 
 
 def _written_forms(a):
@@ -133,6 +136,9 @@ def test_student_facing_text_has_no_internal_labels(type_id):
             if where == "notebook":
                 cells = student_notebook(_spec(type_id), "ada", [inst]).cells
                 text = "\n".join(c.source for c in cells if c.cell_type == "markdown")
+            elif where == "PrairieLearn workspace":  # what a student reads there: the workbook's text cells
+                cells = json.loads(workspace_files(inst.student_view(), inst.title)[0]["contents"])["cells"]
+                text = "\n".join(c["source"] for c in cells if c["cell_type"] == "markdown")
             elif where == "figure":
                 text = " ".join(re.findall(r">([^<>]+)<", text))  # the words a student sees in the picture
             hit = INTERNAL.search(text)

@@ -28,7 +28,7 @@ from ..files import atomic_write, validate_ids
 from ..problems.figures.mpl import render as render_figure
 from ..problems.model import StudentView
 from ..problems.spec import Spec, instances_for
-from ..render.answers import python_literal, shape_words
+from ..render.answers import parameter_code, python_literal, shape_words
 from ..render.markdown import inline_markdown, markdown_text, steps_markdown
 from ..templating import render
 
@@ -38,21 +38,6 @@ IMPORTS = "import numpy as np\nfrom scipy.linalg import expm, logm\nfrom ikin_ap
 def variable(problem: int, part: str) -> str:
     """The notebook variable of a part: p1_J_s, p2_theta, ..."""
     return f"p{problem + 1}_{re.sub(r'[^0-9A-Za-z_]', '_', part)}"
-
-
-def parameter_code(k: int, given: dict) -> str:
-    """The given data as Python assignments with frame-named variables (S, M, theta, T_sd, ...)."""
-    lines = [f"# Given data for problem {k + 1} (radians; vectors are 1-D here, answers are columns)"]
-    for name, value in given.items():
-        if not re.fullmatch(r"[A-Za-z_]\w*", name):
-            continue
-        if isinstance(value, (str, bool)):
-            lines.append(f"{name} = {value!r}")
-        elif isinstance(value, (int, float)) and not isinstance(value, bool):
-            lines.append(f"{name} = {float(value)!r}")
-        else:
-            lines.append(f"{name} = {python_literal(value)}")
-    return "\n".join(lines)
 
 
 def ikin_api() -> bytes:

@@ -24,6 +24,7 @@ from ..files import atomic_write
 from ..problems import problem_type
 from ..problems.spec import Spec, slugify
 from ..templating import render
+from .workspace import WORKSPACE_OPTIONS
 
 NAMESPACE = uuid.UUID("6f1c3c1e-8a51-4c43-9a7e-6b0d6c1f2a10")
 #: info.json keys PrairieLearn's strict question schema allows.
@@ -46,8 +47,9 @@ RUNTIME = (
     "problems/catalogue/statics.py", "problems/catalogue/ik.py",
     "grader/__init__.py", "grader/analytics.py", "grader/compare.py", "grader/grading.py", "grader/ik.py",
     "grader/parse.py", "grader/results.py",
-    "render/__init__.py", "render/html.py", "render/answers.py",
-    "prairielearn/__init__.py", "prairielearn/runtime.py",
+    "render/__init__.py", "render/html.py", "render/answers.py", "render/markdown.py",
+    "prairielearn/__init__.py", "prairielearn/runtime.py", "prairielearn/workspace.py",
+    "templates/notebooks/ikin_api.py",
 )
 
 
@@ -175,8 +177,12 @@ def _assessment(out: Path, spec: Spec, qids) -> Path:
     return path
 
 
-def export_course(spec: Spec, out_dir) -> ExportReport:
+def export_course(spec: Spec, out_dir, workspace: bool = False) -> ExportReport:
     """Write the spec's questions, the runtime and the assessment under ``out_dir``.
+
+    With ``workspace`` (or ``workspace = true`` on a problem) a question is a Jupyter workspace
+    question: ``workspaceOptions`` for PrairieLearn's JupyterLab image, ``<pl-workspace>``, and
+    per variant a workbook and ``ikin_api.py`` (:mod:`.workspace`).
 
     Into an existing course this adds or replaces only what this spec owns: its questions
     (``questions/<id>/``; a question dropped from the spec is removed), the runtime, its
@@ -203,13 +209,17 @@ def export_course(spec: Spec, out_dir) -> ExportReport:
         qdir = qroot / p.id
         info = {"uuid": question_uuid(qid), "type": "v3", "title": f"{spec.title}: {p.title}", "topic": pt.topic,
                 "tags": ["kinegrade", p.type, _difficulty(p.options)]}
+        ws = workspace or p.workspace
+        if ws:  # one variant per student, so the workspace is not reset by a new variant (PrairieLearn's advice)
+            info |= {"singleVariant": True, "workspaceOptions": dict(WORKSPACE_OPTIONS)}
         if not set(info) <= INFO_KEYS:
             raise ValueError(f"info.json: keys {sorted(set(info) - INFO_KEYS)} are not in PrairieLearn's schema")
         atomic_write(qdir / "info.json", json.dumps(info, indent=2) + "\n")
-        atomic_write(qdir / "question.html", render("prairielearn", "prairielearn/question.html.j2", title=p.title))
+        atomic_write(qdir / "question.html", render("prairielearn", "prairielearn/question.html.j2", title=p.title, workspace=ws))
         docstring_title = p.title.replace("\\", "/").replace('"""', "'''")
         atomic_write(qdir / "server.py", render("prairielearn", "prairielearn/server.py.j2", title=docstring_title, type=p.type,
-                                                version=__version__, runtime=rid, options=repr(dict(sorted(p.options.items())))))
+                                                version=__version__, runtime=rid, options=repr(dict(sorted(p.options.items()))),
+                                                workspace=ws))
         qids.append(qid)
     removed = []
     for stale in sorted(set(old.get("questions", ())) - {q.split("/", 1)[1] for q in qids}):

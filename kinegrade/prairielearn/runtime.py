@@ -38,6 +38,7 @@ from ..problems.figures import render_svg
 from ..problems.model import Kind
 from ..render.answers import shape_help, typed
 from ..render.html import escape, inline_html, markdown_html
+from .workspace import workspace_files
 
 SEED_MODULUS = 2 ** 63
 
@@ -121,11 +122,13 @@ def _choice_keys(n):
 
 # --- phases ----------------------------------------------------------------------------
 
-def generate(data, type_id, options):
-    """Fill ``params`` (the rendered student view) and ``correct_answers``."""
+def generate(data, type_id, options, workspace=False):
+    """Fill ``params`` (the rendered student view) and ``correct_answers``; with ``workspace``, the JupyterLab files."""
     inst = instance_of(data, type_id, options)
     view = inst.student_view()
     params = data["params"]
+    if workspace:
+        params["_workspace_files"] = workspace_files(view, inst.title)
     params["fingerprint"] = fingerprint(inst)
     params["reads_rows_as_columns"] = True  # for the local tester: a row typed for a column is graded as the column
     params["statement"] = markdown_html(view.statement)

@@ -79,8 +79,38 @@ def check_info(course: Path, qids) -> dict:
                 errs.append(f"info.json {key} must be a string")
         if "tags" in info and not (isinstance(info["tags"], list) and all(isinstance(t, str) for t in info["tags"])):
             errs.append("info.json tags must be a list of strings")
+        if "workspaceOptions" in info:
+            errs += workspace_options_problems(info["workspaceOptions"])
+        if "singleVariant" in info and not isinstance(info["singleVariant"], bool):
+            errs.append("info.json singleVariant must be true or false")
         problems[qid] = errs
     return problems
+
+
+WORKSPACE_KEYS = {"comment", "image", "port", "home", "args", "rewriteUrl", "gradedFiles", "enableNetworking", "environment",
+                  "syncIgnore"}
+
+
+def workspace_options_problems(ws) -> list:
+    """What PrairieLearn's schema rejects in ``workspaceOptions`` (image required; port 1..65535; lists of strings)."""
+    if not isinstance(ws, dict):
+        return ["info.json workspaceOptions must be an object"]
+    errs = []
+    if set(ws) - WORKSPACE_KEYS:
+        errs.append(f"workspaceOptions has keys PrairieLearn's schema rejects: {sorted(set(ws) - WORKSPACE_KEYS)}")
+    if not isinstance(ws.get("image"), str) or not ws.get("image"):
+        errs.append("workspaceOptions.image (a Docker Hub image) is required")
+    port = ws.get("port")
+    if port is not None and not (isinstance(port, int) and not isinstance(port, bool) and 1 <= port <= 65535):
+        errs.append(f"workspaceOptions.port must be an integer from 1 to 65535; got {port!r}")
+    for key in ("home",):
+        if key in ws and not isinstance(ws[key], str):
+            errs.append(f"workspaceOptions.{key} must be a string")
+    graded = ws.get("gradedFiles", [])
+    if not (isinstance(graded, list) and all(isinstance(g, str) and g and not g.startswith("/") and ".." not in g.split("/")
+                                             for g in graded)):
+        errs.append("workspaceOptions.gradedFiles must be a list of relative paths in the home directory")
+    return errs
 
 
 def run_question(course: Path, qid: str, variants: int, seed: int, timeout: float) -> QuestionResult:

@@ -12,6 +12,7 @@ numpy only (the PrairieLearn runtime ships this module).
 from __future__ import annotations
 
 import json
+import keyword
 
 import numpy as np
 
@@ -55,6 +56,29 @@ def python_literal(value) -> str:
     if arr.ndim == 0:
         return repr(float(arr))
     return "np.array(" + json.dumps((np.round(arr, 12) + 0.0).tolist()) + ")"
+
+
+def parameter_code(k: int, given: dict) -> str:
+    """The given data of problem ``k`` (0-based) as Python assignments with frame-named variables (S, M, theta, T_sd, ...).
+
+    Examples
+    --------
+    >>> print(parameter_code(0, {"theta": [0.5, 1.0], "convention": "standard", "bad name": 1}))
+    # Given data for problem 1 (radians; vectors are 1-D here, answers are columns)
+    theta = np.array([0.5, 1.0])
+    convention = 'standard'
+    """
+    lines = [f"# Given data for problem {k + 1} (radians; vectors are 1-D here, answers are columns)"]
+    for name, value in given.items():
+        if not (name.isidentifier() and name.isascii()) or keyword.iskeyword(name):
+            continue
+        if isinstance(value, (str, bool)):
+            lines.append(f"{name} = {value!r}")
+        elif isinstance(value, (int, float)) and not isinstance(value, bool):
+            lines.append(f"{name} = {float(value)!r}")
+        else:
+            lines.append(f"{name} = {python_literal(value)}")
+    return "\n".join(lines)
 
 
 def answer_latex(part) -> str:

@@ -10,10 +10,11 @@ from kinegrade_pl.prairielearn import runtime
 RUNTIME = "<the runtime id>"  # the runtime this question was exported with
 TYPE = "poe-home"
 OPTIONS = {'joints': '', 'n': 3, 'robot': 'random'}
+WORKSPACE = False  # a Jupyter workspace question: each variant's workbook and ikin_api.py
 
 
 def generate(data):
-    runtime.generate(data, TYPE, OPTIONS)
+    runtime.generate(data, TYPE, OPTIONS, workspace=WORKSPACE)
 
 
 def parse(data):

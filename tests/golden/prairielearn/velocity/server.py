@@ -10,10 +10,11 @@ from kinegrade_pl.prairielearn import runtime
 RUNTIME = "<the runtime id>"  # the runtime this question was exported with
 TYPE = "joint-rates"
 OPTIONS = {'case': 'under-actuated'}
+WORKSPACE = False  # a Jupyter workspace question: each variant's workbook and ikin_api.py
 
 
 def generate(data):
-    runtime.generate(data, TYPE, OPTIONS)
+    runtime.generate(data, TYPE, OPTIONS, workspace=WORKSPACE)
 
 
 def parse(data):
