@@ -6,6 +6,7 @@ Bad input gives one clear line on stderr and exit status 2, never a traceback.
 from __future__ import annotations
 
 import argparse
+import os
 import json
 import sys
 
@@ -33,14 +34,24 @@ def _matrix_file(name, path):
     return np.asarray(data, dtype=float)
 
 
+def _joint_values(name, text, robot, degrees):
+    """Joint values from the command line; with --degrees, revolute joints' values are degrees (prismatic stay lengths)."""
+    values = _numbers(name, text)
+    if degrees and len(values) == robot.n:
+        revolute = np.array([t == "R" for t in robot.joint_types])
+        values = np.where(revolute, np.radians(values), values)
+    return values
+
+
 def _cmd_solve(args):
     robot = load_robot(args.robot)
-    theta = _numbers("--theta", args.theta, args.degrees) if args.theta else None
-    theta_dot = _numbers("--theta-dot", args.theta_dot, args.degrees) if args.theta_dot else None
-    theta0 = _numbers("--theta0", args.theta0, args.degrees) if args.theta0 else None
+    theta = _joint_values("--theta", args.theta, robot, args.degrees) if args.theta else None
+    theta_dot = _joint_values("--theta-dot", args.theta_dot, robot, args.degrees) if args.theta_dot else None
+    theta0 = _joint_values("--theta0", args.theta0, robot, args.degrees) if args.theta0 else None
     target = _matrix_file("--target", args.target) if args.target else None
     what = [w.strip() for w in args.what.split(",") if w.strip()] if args.what else None
-    report = solve(robot, theta, theta_dot, target, theta0, what)
+    rows = [r.strip() for r in args.rows.split(",") if r.strip()] if args.rows else None
+    report = solve(robot, theta, theta_dot, target, theta0, what, rows)
     if args.json:
         out = {
             "robot": report.robot.name,
@@ -51,8 +62,9 @@ def _cmd_solve(args):
             out["steps"] = {
                 k: [{"title": s.title, "latex": s.latex} for s in v] for k, v in report.steps.items()
             }
+        out["failures"] = list(report.failures)
         print(json.dumps(out, indent=2))
-        return 0
+        return 1 if report.failures else 0
     print(f"# {report.robot.name} ({report.robot.joint_types})")
     for name, value in report.answers.items():
         print(f"{name} = {typed(value, 8)}")
@@ -65,7 +77,9 @@ def _cmd_solve(args):
                 _print_steps(steps)
     for note in report.notes:
         print(f"note: {note}")
-    return 0
+    for failure in report.failures:
+        print(f"kinegrade solve: {failure}", file=sys.stderr)
+    return 1 if report.failures else 0
 
 
 def _option_value(type_id, text):
@@ -232,7 +246,8 @@ def _cmd_nb_assign(args):
     spec = load_spec(args.spec)
     ids, rows = read_roster_rows(args.roster)
     paths = assign(spec, {sid: rows[sid] for sid in ids}, args.out, execute_solutions=not args.no_execute,
-                   force=args.force, progress=sys.stderr.isatty())
+                   force=args.force, progress=sys.stderr.isatty(), jobs=args.jobs)
+    paths.pop("written")
     for message in paths.pop("messages"):
         print(f"note: {message}")
     for name, path in paths.items():
@@ -316,12 +331,16 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     p = sub.add_parser("solve", help="answers and worked steps for your own robot (JSON)")
     p.add_argument("robot", metavar="ROBOT.json")
-    p.add_argument("--theta", help="joint values, comma-separated (radians unless --degrees)")
+    p.add_argument("--theta", help="joint values, comma-separated (radians unless --degrees); needed for all but "
+                                   "screws and ik")
     p.add_argument("--theta-dot", help="joint rates, comma-separated")
     p.add_argument("--theta0", help="initial guess for --what ik")
     p.add_argument("--target", metavar="T.json", help="desired pose T_sd (a 4×4 JSON list) for ik")
     p.add_argument("--what", help=f"comma-separated subset of: {', '.join(WHAT)}")
-    p.add_argument("--degrees", action="store_true", help="--theta/--theta-dot/--theta0 are in degrees")
+    p.add_argument("--degrees", action="store_true",
+                   help="revolute joints' --theta/--theta-dot/--theta0 values are degrees (prismatic ones stay lengths)")
+    p.add_argument("--rows", metavar="ROWS", help="Jacobian rows for --what manipulability, e.g. wz,vx,vy "
+                                                   "(default: the rows the arm moves in)")
     p.add_argument("--steps", action="store_true", help="print the worked steps")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=_cmd_solve)
@@ -376,6 +395,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--no-execute", action="store_true", help="do not execute the solution notebooks")
     p.add_argument("--force", action="store_true", help="replace a key already in --out (students may hold its workbooks)")
+    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                   help="worker processes, each with one kernel for its students' solutions (default: the number of cores)")
     p.set_defaults(func=_cmd_nb_assign)
     p = nbsub.add_parser("grade", help="grade submitted notebooks in sandboxed kernels")
     p.add_argument("submissions", metavar="SUBMISSIONS_DIR")

@@ -28,6 +28,7 @@ class Report:
     answers: dict = field(default_factory=dict)
     steps: dict = field(default_factory=dict)
     notes: tuple = ()
+    failures: tuple = ()  # what could not be solved (an unreachable IK target): the command exits non-zero
 
 
 def load_robot(path) -> Robot:
@@ -52,6 +53,8 @@ class _Work:
     answers: dict = field(default_factory=dict)
     steps: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
+    failures: list = field(default_factory=list)
+    rows: tuple | None = None
 
 
 def _screws(w: _Work):
@@ -95,6 +98,9 @@ def _ik(w: _Work):
     w.answers["theta_ik"] = column(robust.theta)
     w.notes.append(f"solve_ik: {'converged' if robust.success else 'did not converge'} "
                    f"(‖ω_b‖ = {robust.error_omega:.2e}, ‖v_b‖ = {robust.error_v:.2e}, {robust.restarts} restarts)")
+    if not robust.success:
+        w.failures.append("ik: no joint values reach the target (unreachable, or outside the joint limits): "
+                          "theta_ik is the closest the solver got, not a solution")
     nr = ref.ik_body(w.robot.screws_body(), w.robot.M, w.T_target, start)
     w.steps["Newton–Raphson (body, as IKinBody)"] = st.ik_steps(nr)
 
@@ -115,9 +121,29 @@ def _dh_jacobian(w: _Work):
     w.answers["J_geometric"] = ref.jacobian_dh(w.robot.chain, w.theta)
 
 
+#: Rows of a Jacobian [ω; v], by name.
+ROWS = ("wx", "wy", "wz", "vx", "vy", "vz")
+
+
+def moving_rows(robot: Robot, rng=None) -> tuple:
+    """The rows of J_b that are not zero at every configuration: the directions the arm moves its tool in.
+
+    A planar arm moves in (ωz, vx, vy) only; with the other rows, det(J Jᵀ) would be 0 everywhere.
+    """
+    rng = np.random.default_rng(0) if rng is None else rng
+    J = np.array([robot.jacobian_body(rng.uniform(-np.pi, np.pi, robot.n)) for _ in range(8)])
+    return tuple(i for i in range(6) if np.abs(J[:, i, :]).max() > 1e-9)
+
+
 def _manipulability(w: _Work):
     J = w.answers.get("J_b", w.robot.jacobian_body(w.theta))
-    w.answers["manipulability"] = np.array([[ref.manipulability(J)]])
+    rows = w.rows if w.rows is not None else moving_rows(w.robot)
+    J_r = J[list(rows), :]
+    sigma = np.linalg.svd(J_r, compute_uv=False)  # the product of its singular values: √det(J Jᵀ), or √det(Jᵀ J) if tall
+    w.answers["manipulability"] = np.array([[float(np.prod(sigma))]])
+    form = "√det(J Jᵀ)" if J_r.shape[0] <= J_r.shape[1] else "√det(Jᵀ J)"
+    w.notes.append(f"manipulability: {form} of J_b's rows {', '.join(ROWS[i] for i in rows)}"
+                   + ("" if w.rows is not None else " (the rows the arm moves in; --rows chooses others)"))
 
 
 #: What ``solve`` can compute, each a small function of the work in hand, run in this order.
@@ -134,17 +160,23 @@ WHAT = {
 }
 
 
-def solve(robot: Robot, theta=None, theta_dot=None, T_target=None, theta0=None, what=None) -> Report:
+#: What needs joint values θ.
+NEEDS_THETA = ("fk", "jacobian-space", "jacobian-body", "twist", "dh-fk", "dh-jacobian", "manipulability")
+
+
+def solve(robot: Robot, theta=None, theta_dot=None, T_target=None, theta0=None, what=None, rows=None) -> Report:
     """Answers and worked steps for ``robot``.
 
     Parameters
     ----------
     robot : Robot
-    theta : array-like, shape (n,), optional; zeros when omitted
+    theta : array-like, shape (n,), optional; needed for everything but ``screws`` and ``ik``
     theta_dot : array-like, shape (n,), optional; needed for ``twist``
     T_target : array-like, shape (4, 4), optional; needed for ``ik``
     theta0 : array-like, shape (n,), optional; NR start for ``ik`` (zeros)
     what : sequence of str, optional; a subset of :data:`WHAT`
+    rows : sequence of str, optional; the Jacobian rows (:data:`ROWS`) for ``manipulability``
+        (default: the rows the arm moves in)
 
     Returns
     -------
@@ -158,22 +190,33 @@ def solve(robot: Robot, theta=None, theta_dot=None, T_target=None, theta0=None, 
            [ 1.,  0.]])
     """
     n = robot.n
-    theta = np.zeros(n) if theta is None else as_angles("theta", theta, n)
     if what is None:
-        what = ["screws", "fk", "jacobian-space", "jacobian-body"]
+        what = ["screws"] + (["fk", "jacobian-space", "jacobian-body"] if theta is not None else [])
         if theta_dot is not None:
             what.append("twist")
         if T_target is not None:
             what.append("ik")
-        if robot.chain is not None:
+        if robot.chain is not None and theta is not None:
             what += ["dh-fk", "dh-jacobian"]
     for item in what:
         if item not in WHAT:
             raise ValueError(f"--what: unknown item {item!r}; expected some of {', '.join(WHAT)}")
-    work = _Work(robot, theta, theta_dot, T_target, theta0)
+    if theta is None:
+        needs = [item for item in what if item in NEEDS_THETA]
+        if needs:
+            raise ValueError(f"--theta: needed for {', '.join(repr(x) for x in needs)} (one value per joint; "
+                             f"nothing is assumed)")
+        theta = np.zeros(n)  # only screws and ik run: neither reads θ
+    theta = as_angles("theta", theta, n)
+    if rows is not None:
+        bad = [r for r in rows if r not in ROWS]
+        if bad or not rows or len(set(rows)) != len(rows):
+            raise ValueError(f"--rows: expected distinct names among {', '.join(ROWS)}; got {','.join(rows)!r}")
+        rows = tuple(ROWS.index(r) for r in rows)
+    work = _Work(robot, theta, theta_dot, T_target, theta0, rows=rows)
     if "twist" in what:
         what = list(what) + [w for w in ("jacobian-space", "jacobian-body") if w not in what]
     for item in WHAT:
         if item in what:
             WHAT[item](work)
-    return Report(robot, work.answers, work.steps, tuple(work.notes))
+    return Report(robot, work.answers, work.steps, tuple(work.notes), tuple(work.failures))

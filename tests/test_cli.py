@@ -62,11 +62,52 @@ def test_ik_from_a_target_file(capsys, tmp_path):
     (["solve", ROBOTS / "rrp.json", "--theta", "1,2"], "theta: expected 3 joint values"),
     (["solve", ROBOTS / "rrp.json", "--theta", "a,b,c"], "--theta: expected comma-separated numbers"),
     (["solve", ROBOTS / "rrp.json", "--what", "everything"], "unknown item 'everything'"),
-    (["solve", ROBOTS / "rrp.json", "--what", "twist"], "--theta-dot: needed"),
+    (["solve", ROBOTS / "rrp.json", "--theta", "0,0,0", "--what", "twist"], "--theta-dot: needed"),
+    (["solve", ROBOTS / "rrp.json", "--what", "fk"], "--theta: needed for 'fk'"),
+    (["solve", ROBOTS / "rrp.json", "--what", "jacobian-space,manipulability"], "--theta: needed for 'jacobian-space', 'manipulability'"),
+    (["solve", ROBOTS / "rrp.json", "--theta", "0,0,0", "--what", "manipulability", "--rows", "wz,up"], "--rows: expected distinct names"),
 ])
 def test_bad_input_is_one_line_and_exit_2(capsys, argv, needle):
     code, out, err = run(capsys, *argv)
     assert code == 2 and needle in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_degrees_convert_revolute_joints_only(capsys):
+    from kinegrade.solve import load_robot
+
+    robot = load_robot(ROBOTS / "prpr.json")
+    code, out, _ = run(capsys, "solve", ROBOTS / "prpr.json", "--theta", "0.5,90,0.25,45", "--degrees", "--what", "fk", "--json")
+    T = np.array(json.loads(out)["answers"]["T_sb"])
+    assert code == 0 and np.allclose(T, robot.fk(np.array([0.5, np.pi / 2, 0.25, np.pi / 4])))  # d1, d3 are lengths
+
+
+def test_manipulability_uses_the_rows_the_arm_moves_in(capsys):
+    from kinegrade import reference as ref
+    from kinegrade.solve import load_robot, moving_rows, solve
+
+    arm = load_robot(ROBOTS / "two_link_dh.json")  # planar 2R: moves in ωz, vx, vy
+    q = np.radians([45.0, 170.0])
+    report = solve(arm, theta=q, what=["manipulability"])
+    w = report.answers["manipulability"][0, 0]
+    J = arm.jacobian_body(q)
+    assert w > 0.01 and moving_rows(arm) == (2, 3, 4)
+    l1, l2 = (abs(a) for a in np.asarray(arm.chain.dh)[:, 0])
+    assert w == pytest.approx(np.sqrt(np.linalg.det(J[[2, 3, 4]].T @ J[[2, 3, 4]])))  # 3 rows, 2 joints: √det(Jᵀ J)
+    assert ref.manipulability(J) == pytest.approx(0, abs=1e-9)  # the full 6×2 J: zero, what the old output printed
+    assert "√det(Jᵀ J) of J_b's rows wz, vx, vy" in " ".join(report.notes)
+    chosen = solve(arm, theta=q, what=["manipulability"], rows=["vx", "vy"]).answers["manipulability"][0, 0]
+    assert chosen == pytest.approx(abs(np.linalg.det(J[[3, 4]])))  # the 2×2 planar position Jacobian: |det|
+    assert chosen == pytest.approx(l1 * l2 * abs(np.sin(q[1])))  # the closed form l1 l2 |sin θ2|
+
+
+def test_unreachable_ik_fails_loudly_and_the_shipped_target_is_reached(capsys, tmp_path):
+    code, out, err = run(capsys, "solve", ROBOTS / "rrp.json", "--target", ROBOTS / "rrp_target.json", "--what", "ik")
+    assert code == 0 and "converged" in out
+    (tmp_path / "far.json").write_text(json.dumps({"T_sd": [[1, 0, 0, 50], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}))
+    code, out, err = run(capsys, "solve", ROBOTS / "rrp.json", "--target", tmp_path / "far.json", "--what", "ik")
+    assert code == 1 and "no joint values reach the target" in err and "did not converge" in out
+    code, out, _ = run(capsys, "solve", ROBOTS / "rrp.json", "--target", tmp_path / "far.json", "--what", "ik", "--json")
+    assert code == 1 and json.loads(out)["failures"]
 
 
 def test_bad_robot_files(capsys, tmp_path):

@@ -257,3 +257,21 @@ def test_roster_and_cli_errors(tmp_path, capsys):
     assert main(["notebooks", "grade", str(tmp_path), "--key", str(tmp_path), "--out", str(tmp_path / "o")]) == 2
     assert "no key.json" in capsys.readouterr().err
     assert main(["notebooks", "grade", str(tmp_path), "--key", str(tmp_path), "--out", str(tmp_path / "o"), "--timeout", "-1"]) == 2
+
+
+def test_assign_in_parallel_writes_the_same_bytes(tmp_path):
+    """--jobs N: each worker runs its students' solutions in one kernel, reset between students; same files."""
+    spec = spec_from_dict({"title": "Parallel", "secret": "parallel-secret-1",
+                           "problems": [{"type": "jacobian-space"}, {"type": "twist-from-rates"}]})
+    roster = ["ann", "ben", "cy", "dee", "eve"]
+    one = assign(spec, roster, tmp_path / "one", jobs=1)
+    two = assign(spec, roster, tmp_path / "two", jobs=2)
+    assert one["written"] == two["written"] == len(roster)
+    files = sorted(p.relative_to(tmp_path / "one") for p in (tmp_path / "one").rglob("*") if p.is_file())
+    assert len(files) == 2 * len(roster) + 4
+    for rel in files:
+        assert (tmp_path / "one" / rel).read_bytes() == (tmp_path / "two" / rel).read_bytes(), rel
+    sol = nbformat.read(tmp_path / "two" / "solutions" / "cy.ipynb", 4)
+    assert all(not c.get("outputs") for c in sol.cells if c.cell_type == "code")  # ran clean in a reused kernel
+    with pytest.raises(ValueError, match="--jobs"):
+        assign(spec, roster, tmp_path / "three", jobs=0)

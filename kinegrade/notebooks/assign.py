@@ -18,6 +18,7 @@ import os
 import re
 import sys
 from dataclasses import replace
+from functools import lru_cache
 from importlib.resources import files
 from pathlib import Path
 
@@ -38,6 +39,14 @@ IMPORTS = "import numpy as np\nfrom scipy.linalg import expm, logm\nfrom ikin_ap
 def variable(problem: int, part: str) -> str:
     """The notebook variable of a part: p1_J_s, p2_theta, ..."""
     return f"p{problem + 1}_{re.sub(r'[^0-9A-Za-z_]', '_', part)}"
+
+
+@lru_cache(maxsize=32)
+def _figure_png(figure_json: str) -> str:
+    """A figure as base64 PNG, drawn once for a student's workbook and solution alike."""
+    from ..problems.model import Figure
+
+    return base64.b64encode(render_figure(Figure.from_dict(json.loads(figure_json)), "png")).decode()
 
 
 def ikin_api() -> bytes:
@@ -68,7 +77,7 @@ def workbook(spec: Spec, student: str, views, keys=None, fingerprint: str | None
             raise TypeError("workbook takes StudentViews: a workbook is built from the student view only")
         md = new_markdown_cell(f"## Problem {k + 1}: {spec.problems[k].title} ({view.points:g} points)\n\n{markdown_text(view.statement)}")
         if view.figure is not None:
-            md.attachments = {"figure.png": {"image/png": base64.b64encode(render_figure(view.figure, "png")).decode()}}
+            md.attachments = {"figure.png": {"image/png": _figure_png(json.dumps(view.figure.to_dict(), sort_keys=True))}}
             md.source += "\n\n![figure](attachment:figure.png)"
         nb.cells.append(md)
         nb.cells.append(new_code_cell(parameter_code(k, view.given)))
@@ -158,7 +167,7 @@ def _existing_key(keydir: Path):
 
 
 def assign(spec: Spec, roster, out_dir, execute_solutions=True, force=False, allow_example_secret=False,
-           progress=False) -> dict:
+           progress=False, jobs: int = 1) -> dict:
     """Write students/, solutions/ and key/ under ``out_dir``; return the paths.
 
     Parameters
@@ -173,7 +182,12 @@ def assign(spec: Spec, roster, out_dir, execute_solutions=True, force=False, all
         read it and regenerate every variant).
     progress : bool
         Print a progress bar on standard error.
+    jobs : int
+        Worker processes; each runs its students' solution notebooks in one kernel of its own,
+        reset between students. The files are the same, byte for byte, whatever ``jobs`` is.
     """
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ValueError(f"--jobs: expected a positive number of worker processes; got {jobs!r}")
     out = Path(out_dir)
     roster_rows = dict(roster) if isinstance(roster, dict) else {}
     students = validate_ids(list(roster))
@@ -203,39 +217,113 @@ def assign(spec: Spec, roster, out_dir, execute_solutions=True, force=False, all
         os.chmod(out / d, mode)
     keydir.mkdir(parents=True, exist_ok=True)
     os.chmod(keydir, 0o700)
-    for n, sid in enumerate(students, 1):
-        instances = instances_for(spec, sid)
-        by_student[sid] = instances
-        fp = fingerprint(spec.slug, sid, instances)
-        atomic_write(out / "students" / f"{sid}.ipynb", nbformat.writes(student_notebook(spec, sid, instances, fp)))
-        sol = solution_notebook(spec, sid, instances, fp)
-        if execute_solutions:
-            sol = _execute_trusted(sol, ikin)
-        atomic_write(out / "solutions" / f"{sid}.ipynb", nbformat.writes(sol), mode=0o600)
-        if progress:
-            bar = "#" * (30 * n // len(students))
-            print(f"\rassign [{bar:<30}] {n}/{len(students)}", end="", file=sys.stderr, flush=True)
-    if progress:
-        print(file=sys.stderr)
+    written = _write_workbooks(spec, students, out, execute_solutions, ikin, jobs, progress)
+    by_student = {sid: instances_for(spec, sid) for sid in students}
     atomic_write(out / "students" / "ikin_api.py", ikin)
     atomic_write(out / "solutions" / "ikin_api.py", ikin, mode=0o600)
     atomic_write(keydir / "key.json", json.dumps(key_record(spec, students, by_student, roster_rows), sort_keys=True,
                                                  allow_nan=False) + "\n", mode=0o600)
     atomic_write(keydir / "ikin_api.py", ikin, mode=0o600)
-    return {"students": out / "students", "solutions": out / "solutions", "key": keydir, "messages": messages}
+    return {"students": out / "students", "solutions": out / "solutions", "key": keydir, "messages": messages,
+            "written": written}
 
 
-def _execute_trusted(nb, ikin: bytes):
-    """Run a solution notebook (our own code) in a local kernel over IPC, quietly."""
+def _write_one(spec: Spec, sid: str, out: Path, kernel):
+    instances = instances_for(spec, sid)
+    fp = fingerprint(spec.slug, sid, instances)
+    atomic_write(out / "students" / f"{sid}.ipynb", nbformat.writes(student_notebook(spec, sid, instances, fp)))
+    sol = solution_notebook(spec, sid, instances, fp)
+    if kernel is not None:
+        sol = _execute_trusted(sol, kernel)
+    atomic_write(out / "solutions" / f"{sid}.ipynb", nbformat.writes(sol), mode=0o600)
+
+
+def _write_chunk(spec: Spec, sids, out: Path, execute: bool, ikin: bytes, done=None) -> int:
+    """Workbooks and executed solutions of ``sids``: one kernel for all of them, its namespace reset between students."""
+    from contextlib import nullcontext
+
     from .kernel import Kernel
     from .sandbox import Limits
 
-    with Kernel("local", Limits(cell_timeout=120, total_timeout=600), {"ikin_api.py": ikin}) as kernel:
-        for cell in nb.cells:
-            if cell.cell_type != "code":
-                continue
-            run = kernel.execute(cell.source)
-            cell.outputs = run.outputs
-            if run.status != "ok":
-                raise RuntimeError(f"a solution notebook failed to run ({run.status}: {run.error}); this is a bug in kinegrade")
+    context = Kernel("local", Limits(cell_timeout=120, total_timeout=600 + 60 * len(sids)), {"ikin_api.py": ikin}) \
+        if execute else nullcontext()
+    with context as kernel:
+        for sid in sids:
+            _write_one(spec, sid, out, kernel)
+            if done is not None:
+                with done.get_lock():
+                    done.value += 1
+    return len(sids)
+
+
+_SHARED = {}
+
+
+def _share_counter(done):
+    _SHARED["done"] = done  # a synchronized counter reaches a worker only by inheritance, at its start
+
+
+def _write_chunk_counted(spec, sids, out, execute, ikin):
+    return _write_chunk(spec, sids, out, execute, ikin, _SHARED.get("done"))
+
+
+class _Counter:
+    """A done-counter for one process, with the interface of ``multiprocessing.Value``; it shows progress as it counts."""
+
+    def __init__(self, show):
+        self._value, self._show = 0, show
+
+    @property
+    def value(self):
+        return self._value
+
+    @value.setter
+    def value(self, v):
+        self._value = v
+        self._show(v)
+
+    def get_lock(self):
+        from contextlib import nullcontext
+
+        return nullcontext()
+
+
+def _write_workbooks(spec, students, out, execute, ikin, jobs, progress) -> int:
+    """Every student's workbook and solution, in ``jobs`` processes (forked: they share the imports)."""
+    import multiprocessing
+    import time
+
+    jobs = max(1, min(jobs, len(students)))
+    show = (lambda n: print(f"\rassign [{'#' * (30 * n // max(1, len(students))):<30}] {n}/{len(students)}", end="",
+                            file=sys.stderr, flush=True)) if progress else (lambda n: None)
+    if jobs == 1:
+        done = _Counter(show)
+        _write_chunk(spec, students, out, execute, ikin, done)
+    else:
+        ctx = multiprocessing.get_context("fork")  # the workers share the parent's imports and the spec
+        done = ctx.Value("i", 0)
+        chunks = [students[k::jobs] for k in range(jobs)]
+        with ctx.Pool(jobs, initializer=_share_counter, initargs=(done,)) as pool:
+            results = [pool.apply_async(_write_chunk_counted, (spec, c, out, execute, ikin)) for c in chunks]
+            while not all(r.ready() for r in results):
+                show(done.value)
+                time.sleep(0.2)
+            for r in results:
+                r.get()  # re-raises a worker's error here
+    show(done.value)
+    if progress:
+        print(file=sys.stderr)
+    return done.value
+
+
+def _execute_trusted(nb, kernel):
+    """Run a solution notebook (our own code) in a warm local kernel, its namespace reset first."""
+    kernel.execute("get_ipython().run_line_magic('reset', '-f')", collect=False)
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        run = kernel.execute(cell.source)
+        cell.outputs = run.outputs
+        if run.status != "ok":
+            raise RuntimeError(f"a solution notebook failed to run ({run.status}: {run.error}); this is a bug in kinegrade")
     return nb

@@ -32,6 +32,7 @@ def render(figure_or_scene, fmt="png") -> bytes:
     sc = figure_or_scene if isinstance(figure_or_scene, Scene) else scene(figure_or_scene)
     W, H = sc.width, sc.height
     fig = MplFigure(figsize=(W / 100, H / 100), dpi=100)
+    _share_mathtext(fig)
     ax = fig.add_axes((0, 0, 1, 1))
     ax.set_xlim(0, W)
     ax.set_ylim(H, 0)
@@ -67,3 +68,27 @@ def render(figure_or_scene, fmt="png") -> bytes:
     else:
         raise ValueError(f"fmt: expected 'png', 'pdf' or 'svg'; got {fmt!r}")
     return buf.getvalue()
+
+
+_MATHTEXT = {}
+
+
+def _share_mathtext(fig):
+    """Give the figure's Agg renderers one mathtext parser for all figures.
+
+    matplotlib caches parsed mathtext (the subscripts of axis labels) per parser, and makes a
+    new parser with every renderer, so each figure parsed its labels again: a third of the
+    time of a PNG. The parser keeps no state but that cache, so sharing it draws the same bytes.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.mathtext import MathTextParser
+
+    canvas = FigureCanvasAgg(fig)
+    get_renderer = canvas.get_renderer
+
+    def shared():
+        renderer = get_renderer()
+        renderer.mathtext_parser = _MATHTEXT.setdefault("path", MathTextParser("path"))
+        return renderer
+
+    canvas.get_renderer = shared
