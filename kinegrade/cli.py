@@ -113,6 +113,10 @@ def _cmd_list(args):
         width = max(len(r["id"]) for r in rows)
         for r in rows:
             print(f"{r['id']:<{width}}  {r['title']}")
+            for name, o in r["options"].items():
+                shown = lambda v: str(v).lower() if isinstance(v, bool) else str(v)  # noqa: E731 (as typed after --option)
+                values = "|".join(shown(c) for c in o["choices"]) if o["choices"] else "a value"
+                print(f"{'':<{width}}    --option {name}={values}  (default {shown(o['default']) if o['default'] != '' else 'none'})")
     return 0
 
 
@@ -451,6 +455,9 @@ def main(argv=None) -> int:
     except ValueError as exc:
         print(f"kinegrade {args.command}: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # `kinegrade list | head`: the reader left; say nothing more
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

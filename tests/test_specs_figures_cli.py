@@ -142,7 +142,9 @@ def run(capsys, *argv):
 
 def test_list_and_generate(capsys):
     code, out, _ = run(capsys, "list")
-    assert code == 0 and len(out.strip().splitlines()) == len(problems.types())
+    lines = out.strip().splitlines()
+    assert code == 0 and [line.split()[0] for line in lines if not line.startswith(" ")] == problems.types()
+    assert "    --option case=two|one|none  (default two)" in out and "--option hand=true|false  (default true)" in out
     code, out, _ = run(capsys, "list", "--json")
     assert [r["id"] for r in json.loads(out)] == problems.types()
     code, out, _ = run(capsys, "generate", "poe-fk", "--seed", "4", "--count", "2", "--option", "joints=RRPR", "--json")
