@@ -321,8 +321,28 @@ def _print_steps(steps):
         print(f"  - {s.title}: {shown}")
 
 
+#: What SPEC is, in every command that takes one.
+SPEC_HELP = ("an assignment spec: a TOML file naming the problems, their options and points, and the course secret "
+             "(problems/specs/ has one per topic; `kinegrade list` shows the types and options)")
+
+
+class _Formatter(argparse.HelpFormatter):
+    """--help shows each option's default (unless its help already says it, or it is a flag or has none)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if (action.default not in (None, False, argparse.SUPPRESS) and "default" not in text
+                and action.option_strings and not isinstance(action, argparse._VersionAction)):
+            text = f"{text} (default: {action.default})".strip()
+        return text
+
+
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (no usage dump) and exit status 2."""
+    """argparse with one-line errors (no usage dump), exit status 2, and defaults in --help."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _Formatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message):
         print(f"{self.prog}: {message}", file=sys.stderr)
@@ -376,7 +396,7 @@ def build_parser() -> argparse.ArgumentParser:
     ex = sub.add_parser("export", help="export an assignment spec to a course platform")
     exsub = ex.add_subparsers(dest="target", required=True, parser_class=_Parser)
     p = exsub.add_parser("prairielearn", help="PrairieLearn questions (merged into a course, or a new one)")
-    p.add_argument("spec", metavar="SPEC")
+    p.add_argument("spec", metavar="SPEC", help=SPEC_HELP)
     p.add_argument("--out", required=True, metavar="COURSE_DIR")
     p.add_argument("--workspace", action="store_true",
                    help="Jupyter workspace questions: each variant opens a JupyterLab with its workbook and ikin_api.py "
@@ -394,7 +414,7 @@ def build_parser() -> argparse.ArgumentParser:
     nb = sub.add_parser("notebooks", help="Jupyter assignments and the sandboxed notebook autograder")
     nbsub = nb.add_subparsers(dest="action", required=True, parser_class=_Parser)
     p = nbsub.add_parser("assign", help="a notebook per student, solutions, and the key")
-    p.add_argument("spec", metavar="SPEC")
+    p.add_argument("spec", metavar="SPEC", help=SPEC_HELP)
     p.add_argument("--roster", required=True, metavar="ROSTER.csv")
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--no-execute", action="store_true", help="do not execute the solution notebooks")
@@ -419,20 +439,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_nb_grade)
 
     p = sub.add_parser("exam", help="printable exam versions with answer keys (LaTeX, PDF)")
-    p.add_argument("spec", metavar="SPEC")
-    p.add_argument("--versions", type=int, default=1)
+    p.add_argument("spec", metavar="SPEC", help=SPEC_HELP)
+    p.add_argument("--versions", type=int, default=1, help="exam versions, each with its own seeds and key")
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--no-pdf", action="store_true", help="write the .tex files only")
     p.set_defaults(func=_cmd_exam)
 
     p = sub.add_parser("key", help="answer keys with worked steps (HTML, Markdown, LaTeX)")
-    p.add_argument("spec", metavar="SPEC")
+    p.add_argument("spec", metavar="SPEC", help=SPEC_HELP)
     p.add_argument("--roster", metavar="ROSTER.csv", help="one key per student (default: one variant)")
     p.add_argument("--out", required=True, metavar="DIR")
     p.set_defaults(func=_cmd_key)
 
     p = sub.add_parser("handout", help="student handouts without answers: statements, figures, answer space (PDF, Markdown)")
-    p.add_argument("spec", metavar="SPEC")
+    p.add_argument("spec", metavar="SPEC", help=SPEC_HELP)
     p.add_argument("--roster", metavar="ROSTER.csv", help="one handout per student, with their variants (default: one variant)")
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--no-pdf", action="store_true", help="write the Markdown and .tex files only")

@@ -20,6 +20,9 @@ from ..text import CONVENTION_NOTE, GIVEN_DIGITS, degrees, dh_text, home_text, n
 
 #: The largest first Newton–Raphson step (radians or length units) a variant may ask for by hand.
 MAX_FIRST_STEP = 1.0
+#: How far (radians or length units, per joint) the converged θ may be from θ⁰: the start is drawn within
+#: 0.3 of a solution, so a method that ends farther has wandered, along a path no other library follows.
+MAX_WANDER = 1.5
 
 
 def ik_check(robot, T_target, position_only=False) -> IKCheck:
@@ -48,6 +51,8 @@ def ik_numerical(rng, robot, frame, n, joints):
     if not solve.success or solve.iterations < 2:
         raise IllPosed("Newton–Raphson does not converge from θ⁰ in 20 iterations (or needs no work)")
     theta1 = solve.history[1].theta
+    if np.abs(solve.theta - theta0).max() > MAX_WANDER:  # chaotic: other libraries' rounding leads elsewhere
+        raise IllPosed(f"Newton–Raphson wanders more than {MAX_WANDER:g} from θ⁰ before it converges")
     if np.abs(theta1 - theta0).max() > MAX_FIRST_STEP:
         raise IllPosed(f"the first Newton–Raphson step moves a joint by more than {MAX_FIRST_STEP:g}")
     require_conditioned(ref.jacobian_body(B, solve.theta), "the solution")
