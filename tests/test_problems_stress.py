@@ -11,8 +11,8 @@ solution sets, one part layout per type and option set, given data that is exact
 statement prints, and keys that reproduce exact data exactly.
 
 Default options run over ``KINEGRADE_STRESS_SEEDS`` seeds (100), every other option set over
-``KINEGRADE_STRESS_OPTION_SEEDS`` (a fifth of them, at least 20); ``.ci/run`` sets 1000, so defaults
-get 1000 there and every other set 200. Set both to 1000 for the full fairness run.
+``KINEGRADE_STRESS_OPTION_SEEDS`` (a fifth of them, at least 20); ``.ci/run`` sets 500, so defaults
+get 500 there and every other set 100. Set both to 1000 for the full fairness run.
 """
 
 import json
