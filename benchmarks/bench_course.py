@@ -89,7 +89,7 @@ def main():
         print(f"{label:48s}{t:9.1f}{t / n:13.3f}{n / t:12.1f}{t / (plain * n):9.2f}×{bars[k]:>8s}")
     for label, t, per in (("exam, 3 versions with keys (LaTeX and PDF)", exam, None), (f"keys, {n} students (HTML, Markdown, LaTeX)", keys, n),
                           ("PrairieLearn export (3 questions and the runtime)", export, None)):
-        print(f"{label:48s}{t:9.1f}{(t / per if per else float('nan')):13.3f}")
+        print(f"{label:48s}{t:9.1f}" + (f"{t / per:13.3f}" if per else f"{'–':>13s}"))
 
 
 if __name__ == "__main__":
