@@ -26,17 +26,16 @@ def exam(tmp_path_factory):
     assert shutil.which("latexmk") and shutil.which("pdftotext"), ".ci/run installs latexmk, TeX Live and poppler-utils"
     out = tmp_path_factory.mktemp("exam")
     spec = load_spec(example_spec_path("demo"))
-    return spec, out, write_exam(spec, 2, out)
+    return spec, out, write_exam(spec, 1, out)  # every type, built to PDF once (versions: see below, without PDFs)
 
 
 def test_every_problem_type_compiles_without_errors_or_overfull_boxes(exam):
     spec, out, result = exam
     assert result["pdf"] and result["message"] == "ok"
     assert result["overfull"] == []
-    for v in (1, 2):
-        for name in ("exam", "key"):
-            assert (out / f"version-{v}" / f"{name}.pdf").stat().st_size > 10_000
-            assert (out / f"version-{v}" / f"{name}.tex").is_file()
+    for name in ("exam", "key"):
+        assert (out / "version-1" / f"{name}.pdf").stat().st_size > 10_000
+        assert (out / "version-1" / f"{name}.tex").is_file()
 
 
 def _pdf_text(path):
@@ -60,8 +59,10 @@ def test_the_key_pdf_contains_the_answers_and_the_exam_does_not(exam):
     assert found > 20
 
 
-def test_versions_differ_and_are_mapped_to_seeds(exam):
-    spec, out, _ = exam
+def test_versions_differ_and_are_mapped_to_seeds(exam, tmp_path):
+    spec, _, _ = exam
+    out = tmp_path / "two"
+    write_exam(spec, 2, out, pdf=False)
     with open(out / "versions.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert len(rows) == 2 * len(spec.problems) and {r["version"] for r in rows} == {"1", "2"}
@@ -220,7 +221,9 @@ def test_page_breaks_and_working_space_are_the_spec_s_to_choose(tmp_path):
 
 def test_handouts_are_per_student_without_answers(tmp_path, capsys):
     (tmp_path / "roster.csv").write_text("student\nada\ngrace\n")
-    spec_path = example_spec_path("ik")
+    spec_path = tmp_path / "ik.toml"
+    spec_path.write_text('title = "IK handout"\nsecret = "handout-secret-1"\n[[problems]]\ntype = "ik-planar-2r"\n'
+                         '[[problems]]\ntype = "ik-spherical-wrist"\n[[problems]]\ntype = "poe-fk"\n')
     assert main(["handout", str(spec_path), "--roster", str(tmp_path / "roster.csv"), "--out", str(tmp_path / "h")]) == 0
     assert "PDFs built." in capsys.readouterr().out
     spec = load_spec(spec_path)

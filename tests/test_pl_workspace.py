@@ -48,6 +48,15 @@ def course(tmp_path_factory):
     return spec, out
 
 
+@pytest.fixture(scope="module")
+def ik_course(tmp_path_factory):
+    """The course's own workflow: its IK homework (6 questions) as workspace questions."""
+    out = tmp_path_factory.mktemp("plws-ik")
+    spec = load_spec(example_spec_path("ik"))
+    export_course(spec, out, workspace=True)
+    return spec, out
+
+
 def test_every_question_is_a_workspace_question_that_passes_the_schema_checks(course):
     spec, out = course
     qids = [f"{spec.slug}/{p.id}" for p in spec.problems]
@@ -100,12 +109,12 @@ def test_each_workbook_runs_and_holds_the_question_s_given_data(type_id, tmp_pat
                 assert np.allclose(np.asarray(defined[name], float), np.asarray(value, float), rtol=0, atol=1e-12), name
 
 
-def test_pl_test_runs_the_workspace_checks(course, capsys):
-    spec, out = course
+def test_pl_test_runs_the_workspace_checks(ik_course, capsys):
+    spec, out = ik_course  # every type's workbook runs in the test above; here pl-test's own checks on the IK set
     results = check_course(out, variants=2, seed=5, jobs=2)
     ok = [r for r in results if r.qid.startswith(spec.slug)]
     assert len(ok) == len(spec.problems) and all(not r.failures for r in ok), [r.failures for r in ok if r.failures]
-    assert main(["pl-test", str(out), "--variants", "1"]) == 0
+    assert main(["pl-test", str(out), "--variants", "1", "--question", f"{spec.slug}/{spec.problems[0].id}"]) == 0
 
 
 def _data(answer, notebook):

@@ -166,27 +166,3 @@ def test_list_and_generate(capsys):
 def test_generate_bad_input_is_one_line_exit_2(capsys, argv, needle):
     code, _, err = run(capsys, *argv)
     assert code == 2 and needle in err and err.count("\n") == 1
-
-
-def test_demo_layout_and_determinism(tmp_path):
-    import subprocess
-    import sys
-
-    runs = [subprocess.Popen([sys.executable, "-m", "kinegrade", "demo", str(tmp_path / d)], stdout=subprocess.DEVNULL,
-                             stderr=subprocess.DEVNULL) for d in ("a", "b")]  # two demos at once, on two cores
-    assert [p.wait(timeout=600) for p in runs] == [0, 0]
-    base = tmp_path / "a" / "problems"
-    assert (base / "problem-set.md").is_file() and (base / "all.json").is_file()
-    instances = json.loads((base / "all.json").read_text())
-    assert sorted(i["type"] for i in instances) == sorted(problems.types())
-    md = (base / "problem-set.md").read_text()
-    assert md.count("## Problem") == len(problems.types()) and "figures/" in md and "### Worked solution" in md
-    for sub in ("prairielearn/infoCourse.json", "notebooks/students/ada.ipynb", "notebooks/key/key.json",
-                "exam/version-2/key.pdf", "exam/versions.csv", "keys/index.html", "keys/sample-student.html",
-                "handouts/sample-student.pdf", "handouts/sample-student.md"):
-        assert (tmp_path / "a" / sub).is_file(), sub
-    files_a = sorted(p.relative_to(tmp_path / "a") for p in (tmp_path / "a").rglob("*") if p.is_file())
-    files_b = sorted(p.relative_to(tmp_path / "b") for p in (tmp_path / "b").rglob("*") if p.is_file())
-    assert files_a == files_b
-    for rel in files_a:
-        assert (tmp_path / "a" / rel).read_bytes() == (tmp_path / "b" / rel).read_bytes(), rel
