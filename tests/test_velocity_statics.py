@@ -63,12 +63,21 @@ def test_max_tip_speed_against_brute_force_over_the_box(seed):
     corners = np.array(np.meshgrid(*[[-x, x] for x in lim])).reshape(3, -1).T
     assert max_tip_speed(J, lim, d) == pytest.approx(max(d @ J @ c for c in corners), abs=1e-12)
     pure = max_tip_speed(J, lim, d, mode="pure")
-    # the LP optimum moves the tip along d only, within the limits, and beats random feasible rates
-    grid = rng.uniform(-1, 1, (20000, 3)) * lim
-    V = grid @ J.T
-    along = V @ d
-    ok = np.linalg.norm(V - np.outer(along, d), axis=1) < 1e-3 * np.linalg.norm(J)
-    assert pure >= (along[ok].max() if ok.any() else 0) - 1e-9
+    # Brute force over the vertices of {J θ̇ = s d, |θ̇_i| ≤ lim_i}: two of the three rates at a bound, the
+    # third rate and s from the two equations (a sampled search only approximates the line, and overshoots).
+    best = 0.0
+    for free in range(3):
+        fixed = [i for i in range(3) if i != free]
+        for signs in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+            rates = np.zeros(3)
+            rates[fixed] = np.array(signs) * lim[fixed]
+            A = np.column_stack([J[:, free], -d])  # unknowns: the free rate and s
+            if abs(np.linalg.det(A)) < 1e-12:
+                continue
+            r_free, speed = np.linalg.solve(A, -J[:, fixed] @ rates[fixed])
+            if abs(r_free) <= lim[free] + 1e-12:
+                best = max(best, speed)
+    assert pure == pytest.approx(best, abs=1e-9)
     assert pure <= max_tip_speed(J, lim, d) + 1e-9
 
 
