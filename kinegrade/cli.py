@@ -161,7 +161,7 @@ def _cmd_demo(args):
     from .demo import write_demo
 
     out = Path(args.out)
-    written = write_demo(out)
+    written = write_demo(out, progress=sys.stderr.isatty())
     for name, path in written.items():
         print(f"{name}: {path}")
     return 0
@@ -285,9 +285,9 @@ def _cmd_exam(args):
     from .documents.exam import write_exam
     from .problems.spec import load_spec
 
-    r = write_exam(load_spec(args.spec), args.versions, args.out, pdf=not args.no_pdf)
+    r = write_exam(load_spec(args.spec), args.versions, args.out, pdf=not args.no_pdf, progress=sys.stderr.isatty())
     print(f"wrote {r['versions']} exam version(s) under {r['out']} (exam.tex, key.tex per version; versions.csv)")
-    print("PDFs built." if r["pdf"] else f"No PDFs: {r['message']}")
+    print("PDFs built." if r["pdf"] else "No PDFs (--no-pdf)." if args.no_pdf else f"No PDFs: {r['message']}")
     return 0
 
 
@@ -296,7 +296,7 @@ def _cmd_key(args):
     from .problems.spec import load_spec
 
     students = read_roster(args.roster) if args.roster else [SAMPLE]
-    r = write_keys(load_spec(args.spec), students, args.out)
+    r = write_keys(load_spec(args.spec), students, args.out, progress=sys.stderr.isatty())
     print(f"wrote {r['keys']} answer key(s) (HTML with MathML, Markdown, LaTeX) and {r['out']}/index.html")
     if r["removed"]:
         print(f"removed {len(r['removed'])} key file(s) of an earlier run for students not listed now")
@@ -308,9 +308,9 @@ def _cmd_handout(args):
     from .problems.spec import load_spec
 
     students = read_roster(args.roster) if args.roster else [SAMPLE]
-    r = write_handouts(load_spec(args.spec), students, args.out, pdf=not args.no_pdf)
+    r = write_handouts(load_spec(args.spec), students, args.out, pdf=not args.no_pdf, progress=sys.stderr.isatty())
     print(f"wrote {r['handouts']} handout(s) without answers under {r['out']} (Markdown, LaTeX, figures)")
-    print("PDFs built." if r["pdf"] else f"No PDFs: {r['message']}")
+    print("PDFs built." if r["pdf"] else "No PDFs (--no-pdf)." if args.no_pdf else f"No PDFs: {r['message']}")
     return 0
 
 

@@ -21,17 +21,17 @@ from .problems.spec import example_spec_path, instances_for, load_spec
 SAMPLE_ROSTER = ("ada", "grace", "alan")
 
 
-def write_demo(out) -> dict:
-    """Write the sample course under ``out``; return what was written, by name."""
+def write_demo(out, progress=False) -> dict:
+    """Write the sample course under ``out``; return what was written, by name (``progress``: bars on stderr)."""
     out = Path(out)
     spec = load_spec(example_spec_path("demo"))
     md = write_problem_set(instances_for(spec, SAMPLE), out / "problems", f"{spec.title}: one problem of every type")
     course = export_course(spec, out / "prairielearn")
     notebooks = assign(load_spec(example_spec_path("jacobians")), SAMPLE_ROSTER, out / "notebooks", force=True,
-                       allow_example_secret=True)  # sample data: the example secret is the point
-    exam = write_exam(spec, 2, out / "exam")
-    handouts = write_handouts(spec, [SAMPLE], out / "handouts")
-    write_keys(spec, [SAMPLE], out / "keys")
+                       allow_example_secret=True, progress=progress)  # sample data: the example secret is the point
+    exam = write_exam(spec, 2, out / "exam", progress=progress)
+    handouts = write_handouts(spec, [SAMPLE], out / "handouts", progress=progress)
+    write_keys(spec, [SAMPLE], out / "keys", progress=progress)
     return {"problem set": md, "instances": out / "problems" / "all.json",
             "PrairieLearn course": f"{course.course} ({len(course.questions)} questions; `kinegrade pl-test` runs them)",
             "notebooks": f"{notebooks['students'].parent} ({len(SAMPLE_ROSTER)} students; `kinegrade notebooks grade` grades them)",

@@ -243,3 +243,14 @@ def test_handouts_are_per_student_without_answers(tmp_path, capsys):
     assert (tmp_path / "h" / "ada.md").read_text() != (tmp_path / "h" / "grace.md").read_text()
     assert main(["handout", str(spec_path), "--out", str(tmp_path / "s"), "--no-pdf"]) == 0
     assert (tmp_path / "s" / "sample-student.md").is_file() and not (tmp_path / "s" / "sample-student.pdf").exists()
+
+
+def test_progress_bars_go_to_standard_error_only_when_asked(tmp_path, capsys):
+    spec = load_spec(example_spec_path("statics"))
+    write_exam(spec, 1, tmp_path / "quiet", pdf=False)
+    assert capsys.readouterr().err == ""
+    write_exam(spec, 1, tmp_path / "bar", pdf=False, progress=True)
+    write_keys(spec, ["ada"], tmp_path / "keys", progress=True)
+    err = capsys.readouterr().err
+    assert "exam [" in err and "2/2" in err and "key [" in err and "1/1" in err
+    assert (tmp_path / "quiet" / "version-1" / "exam.tex").read_text() == (tmp_path / "bar" / "version-1" / "exam.tex").read_text()

@@ -16,6 +16,7 @@ import re
 from pathlib import Path
 
 from ..files import atomic_write
+from ..progress import Progress
 from ..problems.figures.mpl import render as render_figure
 from ..problems.model import KeyView, Kind, StudentView
 from ..problems.spec import Spec, exam_instances
@@ -123,12 +124,13 @@ def _space(spec: Spec, k: int):
     return None if spec.paper["working_space"] == "auto" else spec.paper["working_space"]
 
 
-def write_exam(spec: Spec, versions: int, out_dir, pdf=True) -> dict:
-    """Exam versions with answer keys, and versions.csv mapping version to seeds."""
+def write_exam(spec: Spec, versions: int, out_dir, pdf=True, progress=False) -> dict:
+    """Exam versions with answer keys, and versions.csv mapping version to seeds (``progress``: a bar on stderr)."""
     if versions < 1:
         raise ValueError(f"--versions: expected a positive integer; got {versions}")
     out = Path(out_dir)
     rows, messages, overfull = [], [], []
+    bar = Progress("exam", versions * 2, progress).__enter__()
     for v in range(1, versions + 1):
         label = f"version-{v}"
         instances = exam_instances(spec, v)
@@ -150,6 +152,8 @@ def write_exam(spec: Spec, versions: int, out_dir, pdf=True) -> dict:
                 built = build_pdf(tex)
                 messages.append(built.message)
                 overfull += [f"{label}/{name}: {o}" for o in built.overfull]
+            bar.step()
+    bar.__exit__(None, None, None)
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=["version", "problem", "id", "type", "seed"])
     w.writeheader()

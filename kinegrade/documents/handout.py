@@ -15,6 +15,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from ..files import atomic_write
+from ..progress import Progress
 from ..problems.figures.mpl import render as render_figure
 from ..problems.model import StudentView
 from ..problems.spec import Spec, instances_for
@@ -39,11 +40,12 @@ def handout_markdown(spec: Spec, student: str, views, figures: dict) -> str:
     return render("markdown", "handout/handout.md.j2", title=spec.title, course=spec.course, student=student, problems=problems)
 
 
-def write_handouts(spec: Spec, students, out_dir, pdf: bool = True, jobs: int | None = None) -> dict:
-    """Each student's handout (or the sample variant's) as Markdown, LaTeX and PDF."""
+def write_handouts(spec: Spec, students, out_dir, pdf: bool = True, jobs: int | None = None, progress=False) -> dict:
+    """Each student's handout (or the sample variant's) as Markdown, LaTeX and PDF (``progress``: a bar on stderr)."""
     out = Path(out_dir)
     students = list(students)
     texs = []
+    bar = Progress("handout", len(students) * (2 if pdf else 1), progress).__enter__()
     for sid in students:
         views = [i.student_view() for i in instances_for(spec, sid)]
         pngs, pdfs = {}, {}
@@ -59,10 +61,14 @@ def write_handouts(spec: Spec, students, out_dir, pdf: bool = True, jobs: int | 
         tex = out / f"{sid}.tex"
         atomic_write(tex, document_latex(spec, problems, f"Handout for {sid}", False, sum(v.points for v in views), cover=False))
         texs.append(tex)
+        bar.step()
     messages = []
     if pdf:
         with ThreadPoolExecutor(max_workers=jobs or min(4, os.cpu_count() or 1)) as pool:
-            messages = [r.message for r in pool.map(build_pdf, texs)]
+            for r in pool.map(build_pdf, texs):
+                messages.append(r.message)
+                bar.step()
+    bar.__exit__(None, None, None)
     built = pdf and bool(messages) and all(m == "ok" for m in messages)
     return {"out": out, "handouts": len(students), "pdf": built, "message": next((m for m in messages if m != "ok"), "ok")}
 

@@ -13,6 +13,7 @@ from pathlib import Path
 from markupsafe import Markup
 
 from ..files import atomic_write, read_json
+from ..progress import Progress
 from ..problems.figures import render_svg
 from ..problems.spec import Spec, instances_for
 from ..render.answers import answer_latex, symbol
@@ -56,7 +57,7 @@ def key_latex(spec: Spec, student: str, instances) -> str:
     return document_latex(spec, problems, f"Answer key for {student}", True, sum(i.points for i in instances))
 
 
-def write_keys(spec: Spec, students, out_dir) -> dict:
+def write_keys(spec: Spec, students, out_dir, progress=False) -> dict:
     """One key per student (or variant) as HTML, Markdown and LaTeX, and an index page.
 
     Keys that an earlier run wrote into ``out_dir`` (listed in its ``.kinegrade-keys.json``)
@@ -68,12 +69,14 @@ def write_keys(spec: Spec, students, out_dir) -> dict:
     manifest = out / MANIFEST
     before = set(read_json("--out", manifest)) if manifest.is_file() else set()
     written = []
-    for sid in students:
-        instances = instances_for(spec, sid)
-        for suffix, text in (("html", key_html(spec, sid, instances)), ("md", key_markdown(spec, sid, instances)),
-                             ("tex", key_latex(spec, sid, instances))):
-            atomic_write(out / f"{sid}.{suffix}", text)
-            written.append(f"{sid}.{suffix}")
+    with Progress("key", len(students), progress) as bar:
+        for sid in students:
+            instances = instances_for(spec, sid)
+            for suffix, text in (("html", key_html(spec, sid, instances)), ("md", key_markdown(spec, sid, instances)),
+                                 ("tex", key_latex(spec, sid, instances))):
+                atomic_write(out / f"{sid}.{suffix}", text)
+                written.append(f"{sid}.{suffix}")
+            bar.step()
     stale = sorted(before - set(written) - {"index.html"})
     for name in stale:
         if "/" not in name and (out / name).is_file():
