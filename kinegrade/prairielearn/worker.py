@@ -22,6 +22,7 @@ questions not written with kinegrade can be tested too.
 
 from __future__ import annotations
 
+import base64
 import copy
 import html as htmlmod
 import importlib.util
@@ -542,7 +543,7 @@ def check_workspace(data, course, qdir, expected, report):
                 if not isinstance(text, str):
                     raise Failure(f"_workspace_files {name!r}: contents must be a string")
                 raw = (bytes.fromhex(text) if f.get("encoding") == "hex" else
-                       __import__("base64").b64decode(text) if f.get("encoding") == "base64" else text.encode("utf-8"))
+                       base64.b64decode(text) if f.get("encoding") == "base64" else text.encode("utf-8"))
                 stored += len(text.encode("utf-8"))
             else:
                 base = os.path.abspath(qdir if sources[0] == "questionFile" else os.path.join(course, "serverFilesCourse"))
