@@ -44,3 +44,31 @@ def random_theta(rng, revolute):
 def rotation_angle(R):
     """The angle of a rotation (independent of the library's log)."""
     return float(np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1)))
+
+
+def rot_x(t):
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
+
+
+def rot_z(t):
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+
+
+def trans(x=0.0, z=0.0):
+    T = np.eye(4)
+    T[0, 3], T[2, 3] = x, z
+    return T
+
+
+def dh_fk(dh, q, joints, convention):
+    """FK by elementary matrices (independent of reference.dh)."""
+    T = np.eye(4)
+    for (a, al, d, th), qi, k in zip(np.asarray(dh, float), q, joints):
+        th, d = (th + qi, d) if k == "R" else (th, d + qi)
+        if convention == "standard":
+            T = T @ rot_z(th) @ trans(z=d) @ trans(x=a) @ rot_x(al)
+        else:
+            T = T @ rot_x(al) @ trans(x=a) @ rot_z(th) @ trans(z=d)
+    return T

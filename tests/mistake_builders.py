@@ -8,31 +8,11 @@ the part's stored mistakes. Used by the grader-accuracy tests and by
 
 import modern_robotics as mr
 import numpy as np
+from helpers import dh_fk
 
 
 def swap(a):
     return np.vstack([a[3:], a[:3]])
-
-
-def _dh_fk(dh, q, joints, convention):
-    def rx(t):
-        c, s = np.cos(t), np.sin(t)
-        return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
-
-    def rz(t):
-        c, s = np.cos(t), np.sin(t)
-        return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
-
-    def tr(x=0.0, z=0.0):
-        T = np.eye(4)
-        T[0, 3], T[2, 3] = x, z
-        return T
-
-    T = np.eye(4)
-    for (a, al, d, th), qi, k in zip(np.asarray(dh, float), q, joints):
-        th, d = (th + qi, d) if k == "R" else (th, d + qi)
-        T = T @ (rz(th) @ tr(z=d) @ tr(x=a) @ rx(al) if convention == "standard" else rx(al) @ tr(x=a) @ rz(th) @ tr(z=d))
-    return T
 
 
 def _poe(given):
@@ -105,7 +85,7 @@ def specific(inst):
         out += [("T_sb", "missing-home", prod), ("T_sb", "product-order", rev @ M)]
     if t == "dh-fk":
         other = "modified" if g["convention"] == "standard" else "standard"
-        out.append(("T_0n", "dh-convention-swapped", _dh_fk(g["dh"], g["q"], g["joints"], other)))
+        out.append(("T_0n", "dh-convention-swapped", dh_fk(g["dh"], g["q"], g["joints"], other)))
     if t == "ik-numerical":
         S, M = np.array(g["S"]), np.array(g["M"])
         B = np.array(g["B"])

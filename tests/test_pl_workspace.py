@@ -40,21 +40,23 @@ print(json.dumps(out))
 """
 
 
-@pytest.fixture(scope="module")
-def course(tmp_path_factory):
-    out = tmp_path_factory.mktemp("plws")
-    spec = load_spec(example_spec_path("demo"))
+def _workspace_course(tmp_path_factory, name):
+    """The shipped spec ``name`` exported with --workspace: (spec, course folder)."""
+    out = tmp_path_factory.mktemp(f"plws-{name}")
+    spec = load_spec(example_spec_path(name))
     export_course(spec, out, workspace=True)
     return spec, out
+
+
+@pytest.fixture(scope="module")
+def course(tmp_path_factory):
+    return _workspace_course(tmp_path_factory, "demo")
 
 
 @pytest.fixture(scope="module")
 def ik_course(tmp_path_factory):
     """The course's own workflow: its IK homework (6 questions) as workspace questions."""
-    out = tmp_path_factory.mktemp("plws-ik")
-    spec = load_spec(example_spec_path("ik"))
-    export_course(spec, out, workspace=True)
-    return spec, out
+    return _workspace_course(tmp_path_factory, "ik")
 
 
 def test_every_question_is_a_workspace_question_that_passes_the_schema_checks(course):

@@ -23,38 +23,11 @@ import pytest
 
 from kinegrade import problems
 from kinegrade.problems.registry import Draft, check_draft as assert_well_posed
+from helpers import dh_fk
 
 N_SEEDS = int(__import__("os").environ.get("KINEGRADE_STRESS_SEEDS", "60"))
 #: Seeds for every option set other than the defaults (a fifth of N_SEEDS, at least 12, unless set).
 N_OPTION_SEEDS = int(__import__("os").environ.get("KINEGRADE_STRESS_OPTION_SEEDS", max(12, N_SEEDS // 5)))
-
-
-def rot_x(t):
-    c, s = np.cos(t), np.sin(t)
-    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
-
-
-def rot_z(t):
-    c, s = np.cos(t), np.sin(t)
-    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
-
-
-def trans(x=0.0, z=0.0):
-    T = np.eye(4)
-    T[0, 3], T[2, 3] = x, z
-    return T
-
-
-def dh_fk(dh, q, joints, convention):
-    """FK by elementary matrices (independent of reference.dh)."""
-    T = np.eye(4)
-    for (a, al, d, th), qi, k in zip(np.asarray(dh, float), q, joints):
-        th, d = (th + qi, d) if k == "R" else (th, d + qi)
-        if convention == "standard":
-            T = T @ rot_z(th) @ trans(z=d) @ trans(x=a) @ rot_x(al)
-        else:
-            T = T @ rot_x(al) @ trans(x=a) @ rot_z(th) @ trans(z=d)
-    return T
 
 
 def fd_geometric(f, q, h=1e-6):
