@@ -229,6 +229,18 @@ def _cmd_export_prairielearn(args):
     return 0
 
 
+def _cmd_export_moodle(args):
+    from .moodle.export import write_moodle
+    from .problems.spec import load_spec
+
+    r = write_moodle(load_spec(args.spec), args.variants, args.out)
+    print(f"wrote {r.out}: {r.categories} question categories, {r.questions} Cloze questions "
+          f"({args.variants} variant(s) each); import it in Moodle under Question bank > Import > Moodle XML format")
+    for k, type_id, reason in r.skipped:
+        print(f"left out problem {k} ({type_id}): {reason}")
+    return 0
+
+
 def _cmd_pl_test(args):
     from .prairielearn.tester import check_course, format_table
 
@@ -402,6 +414,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="Jupyter workspace questions: each variant opens a JupyterLab with its workbook and ikin_api.py "
                         "(or set workspace = true on a problem in the spec)")
     p.set_defaults(func=_cmd_export_prairielearn)
+    p = exsub.add_parser("moodle", help="a Moodle XML question bank: a category per problem, N Cloze variants in each")
+    p.add_argument("spec", metavar="SPEC", help=SPEC_HELP)
+    p.add_argument("--variants", type=int, default=10, help="variants per problem (a quiz draws one at random)")
+    p.add_argument("--out", required=True, metavar="QUIZ.xml")
+    p.set_defaults(func=_cmd_export_moodle)
 
     p = sub.add_parser("pl-test", help="run PrairieLearn questions locally as PrairieLearn does")
     p.add_argument("course", metavar="COURSE_DIR")

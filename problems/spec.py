@@ -283,6 +283,19 @@ def exam_seed(secret: bytes, assignment: str, version: int, problem: str) -> int
     return int.from_bytes(digest[:8], "big") >> 1
 
 
+def quiz_seed(secret: bytes, assignment: str, variant: int, problem: str) -> int:
+    """The seed of variant ``variant`` of a problem in an LMS quiz bank (Moodle): a message of its own kind.
+
+    Examples
+    --------
+    >>> quiz_seed(b"course-secret", "hw3", 1, "poe-fk") != exam_seed(b"course-secret", "hw3", 1, "poe-fk")
+    True
+    """
+    message = "\x1f".join(["quiz", assignment, str(int(variant)), str(problem)]).encode()
+    digest = hmac.new(secret, message, hashlib.sha256).digest()
+    return int.from_bytes(digest[:8], "big") >> 1
+
+
 def split_points(points: float, n: int) -> list:
     """``points`` shared among ``n`` parts in printable amounts: halves if they go round, else tenths.
 
@@ -328,6 +341,12 @@ def exam_instances(spec: Spec, version: int) -> list:
         seed = exam_seed(spec.secret, spec.slug, version, p.id)
         out.append(with_points(generate(p.type, seed, **p.options), p.points))
     return out
+
+
+def quiz_instance(spec: Spec, problem_index: int, variant: int) -> Instance:
+    """Variant ``variant`` (1, 2, ...) of problem ``problem_index`` in a quiz bank."""
+    p = spec.problems[problem_index]
+    return with_points(generate(p.type, quiz_seed(spec.secret, spec.slug, variant, p.id), **p.options), p.points)
 
 
 def example_spec_path(name: str) -> Path:

@@ -39,7 +39,7 @@ def _imports(module, path):
 
 def _floor(name):
     first = name.split(".")[0]
-    return FLOORS.get(first, FLOORS["kinegrade"] if first in ("render", "prairielearn", "notebooks", "documents") else None)
+    return FLOORS.get(first, FLOORS["kinegrade"] if first in ("render", "prairielearn", "notebooks", "documents", "moodle") else None)
 
 
 def test_no_floor_imports_one_above_it():

@@ -36,7 +36,7 @@ from ..grader import FormatError, grade_instance, parse_matrix
 from ..problems import generate as generate_instance
 from ..problems.figures import render_svg
 from ..problems.model import Kind
-from ..render.answers import shape_help, typed
+from ..render.answers import shape_help, shown, typed
 from ..render.html import escape, inline_html, markdown_html
 from .workspace import workspace_files
 
@@ -66,20 +66,13 @@ def from_json(v):
     raise FormatError("unrecognised submitted value")
 
 
-def shown(a) -> np.ndarray:
-    """A key as the answer panel shows it: float noise removed (5.5e-16 is 0), 12 decimals."""
-    a = np.asarray(a, dtype=float)
-    a = np.where(np.abs(a) < 1e-12 * max(1.0, float(np.abs(a).max(initial=0.0))), 0.0, a)
-    return np.round(a, 12) + 0.0
-
-
 def format_error_html(message: str, raw=None) -> str:
     """A format error as PrairieLearn shows it (HTML): our message, escaped, and the input in ``<code>``."""
     text = escape(message.rstrip(".") + ".")
     if raw is not None:
-        shown = str(raw)
-        shown = shown if len(shown) <= 200 else shown[:200] + "…"
-        text += f" You typed <code>{escape(shown)}</code>."
+        raw_text = str(raw)
+        raw_text = raw_text if len(raw_text) <= 200 else raw_text[:200] + "…"
+        text += f" You typed <code>{escape(raw_text)}</code>."
     return text
 
 

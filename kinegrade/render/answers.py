@@ -1,5 +1,6 @@
 """How answers are written and how their shape is described, in every output.
 
+- :func:`shown`: a key as an online form compares it (float noise removed);
 - :func:`typed`: the PrairieLearn list form a student types (``[[0.1], [0.2]]``);
 - :func:`python_literal`: a numpy literal for notebooks (``np.array([[0.1], [0.2]])``);
 - :func:`answer_latex`: the key in LaTeX (a ``bmatrix``, a number, or a choice's number and text);
@@ -27,6 +28,19 @@ SYMBOLS = {
     "v_tip": r"v_{\mathrm{tip}}", "v_base": r"{}^0v_{\mathrm{tip}}", "det": r"\det J", "r_max": r"r_{\max}", "r_min": r"r_{\min}",
     "d_max": r"d_{\max}", "d_min": r"d_{\min}", "T_space": r"T", "T_body": r"T",
 }
+
+
+def shown(a) -> np.ndarray:
+    """A key as an online form shows and compares it: float noise removed (5.5e-16 is 0), 12 decimals.
+
+    Examples
+    --------
+    >>> shown([[1.0, 5.5e-17]]).tolist()
+    [[1.0, 0.0]]
+    """
+    a = np.asarray(a, dtype=float)
+    a = np.where(np.abs(a) < 1e-12 * max(1.0, float(np.abs(a).max(initial=0.0))), 0.0, a)
+    return np.round(a, 12) + 0.0
 
 
 def typed(a, digits=None) -> str:

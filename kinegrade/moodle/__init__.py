@@ -1,0 +1,1 @@
+"""Moodle: ``kinegrade export moodle``, a question bank in Moodle XML (:mod:`.export`)."""
