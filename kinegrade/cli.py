@@ -284,12 +284,15 @@ def _cmd_nb_grade(args):
 
     r = grade_notebooks(args.submissions, args.key, args.out, args.jobs, args.scheduler, args.timeout, args.cell_timeout,
                         rerun=args.rerun, allow_weak_sandbox=args.allow_weak_sandbox, mapping=args.map,
-                        kernel_python_path=args.kernel_python, progress=sys.stderr.isatty())
+                        kernel_python_path=args.kernel_python, progress=sys.stderr.isatty(), lms=args.lms or ())
     print(f"sandbox: {describe_sandbox(r['sandbox'])}")
     strangers = [terminal_safe(s, 60) for s in r["not_on_roster"]]
     print(f"graded {r['graded']} notebooks ({r['resumed']} already graded, kept); missing: {len(r['missing'])}; "
           f"files matching no roster id (see --map): {', '.join(strangers) or 'none'}")
-    print(f"wrote {args.out}/grades.csv, report.html, results.jsonl and feedback/")
+    lms = "".join(f", grades-{x}.csv" for x in args.lms or ())
+    print(f"wrote {args.out}/grades.csv{lms}, report.html, results.jsonl and feedback/")
+    for note in r["notes"]:
+        print(f"note: {note}")
     return 0
 
 
@@ -453,6 +456,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the interpreter the kernels run with: a dedicated environment with numpy, scipy and ipykernel")
     p.add_argument("--allow-weak-sandbox", action="store_true",
                    help="grade even without bubblewrap (weaker isolation; the report says so)")
+    p.add_argument("--lms", action="append", choices=("canvas", "moodle"),
+                   help="also write the CSV that this LMS's gradebook imports (grades-canvas.csv, grades-moodle.csv); "
+                        "repeat for both. The roster's columns are kept (export the LMS's gradebook as the roster)")
     p.set_defaults(func=_cmd_nb_grade)
 
     p = sub.add_parser("exam", help="printable exam versions with answer keys (LaTeX, PDF)")

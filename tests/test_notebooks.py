@@ -183,9 +183,18 @@ def test_outputs(graded):
 def test_a_rerun_resumes_without_regrading(graded, tmp_path):
     before = (graded["out"] / "results.jsonl").read_text()
     t0 = time.monotonic()
-    r = grade_notebooks(graded["subs"], graded["paths"]["key"], graded["out"], jobs=2, progress=False)
+    r = grade_notebooks(graded["subs"], graded["paths"]["key"], graded["out"], jobs=2, progress=False,
+                        lms=("canvas", "moodle"))
     assert r["graded"] == 0 and r["resumed"] == len(ROSTER) and time.monotonic() - t0 < 10
     assert (graded["out"] / "results.jsonl").read_text() == before
+    # The LMS gradebooks come from the same rows: one line per roster student, the same totals.
+    totals = {row["student"]: row["total"] for row in csv.DictReader(open(graded["out"] / "grades.csv"))}
+    canvas = list(csv.reader(open(graded["out"] / "grades-canvas.csv")))
+    assert canvas[0][:5] == ["Student", "ID", "SIS User ID", "SIS Login ID", "Section"] and canvas[1][0] == "Points Possible"
+    assert {line[3]: line[-1] for line in canvas[2:]} == {s: t for s, t in totals.items()}
+    moodle = list(csv.DictReader(open(graded["out"] / "grades-moodle.csv")))
+    assert {line["student"]: line["Sandbox check"] for line in moodle} == totals
+    assert r["notes"] and all(n.startswith(("canvas:", "moodle:")) for n in r["notes"])
 
 
 def test_kill_9_loses_no_finished_row_and_duplicates_none(graded, tmp_path):

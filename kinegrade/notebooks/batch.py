@@ -32,6 +32,7 @@ from ..problems.model import Instance
 from .answers import decode
 from .feedback import feedback, safe_feedback
 from .gradebook import write_gradebook
+from .lms import LMS, lms_csv
 from .run import RunResult, run_notebook
 from .sandbox import WEAK, Limits, describe_sandbox, detect_sandbox, kernel_python
 from .submissions import Rejected, match_files, read_mapping, read_notebook
@@ -183,7 +184,7 @@ def weak_sandbox_error(kind: str) -> str:
 
 def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeout=180.0, cell_timeout=30.0,
                     rerun=False, sandbox=None, progress=True, allow_weak_sandbox=False, mapping=None,
-                    kernel_python_path=None) -> dict:
+                    kernel_python_path=None, lms=()) -> dict:
     """Grade every notebook in ``submissions`` against the key in ``key_dir``; write the outputs under ``out``.
 
     Parameters
@@ -194,7 +195,12 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
         The interpreter kernels run with (a dedicated environment); default: this one.
     allow_weak_sandbox : bool
         Grade even where bubblewrap cannot be used (see :mod:`.sandbox`); the report names it.
+    lms : sequence of str
+        Also write the gradebook CSV each of these LMSs imports (``"canvas"``, ``"moodle"``; :mod:`.lms`).
     """
+    bad = [x for x in lms if x not in LMS]
+    if bad:
+        raise ValueError(f"--lms: expected one of {', '.join(LMS)}; got {bad[0]!r}")
     key = load_key(key_dir)
     digest = key_digest(key_dir)
     ikin = (Path(key_dir) / "ikin_api.py").read_bytes()
@@ -278,5 +284,10 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
         print(file=sys.stderr)
     weak = kind in WEAK
     write_gradebook(out, key, rows, kind, strangers, weak_allowed=weak)
-    return {"graded": len(todo), "resumed": len(done), "missing": [s for s in roster if s not in matches],
+    notes = []
+    for name in lms:
+        filename, text, more = lms_csv(name, key, rows)
+        atomic_write(out / filename, text)
+        notes += more
+    return {"notes": notes, "graded": len(todo), "resumed": len(done), "missing": [s for s in roster if s not in matches],
             "not_on_roster": strangers, "sandbox": kind, "rows": [rows[s] for s in roster]}

@@ -1,0 +1,61 @@
+"""Gradebook CSVs for Canvas's and Moodle's imports: their columns, the roster's columns kept, no lost grade."""
+
+import csv
+import io
+
+import pytest
+
+from kinegrade.notebooks.lms import CANVAS_COLUMNS, canvas_csv, grade_cell, lms_csv, moodle_csv
+
+
+def _key(fields, columns, title="HW 3: Jacobians"):
+    roster = list(columns)
+    return {"title": title, "assignment": "hw3", "roster": roster, "roster_fields": ["student", *fields],
+            "roster_columns": columns, "problems": [{"points": 6}, {"points": 4.5}]}
+
+
+ROWS = {"ada": {"status": "ok", "total": 9.5}, "bob": {"status": "missing submission", "total": 0},
+        "cy": {"status": "grader error: RuntimeError: x", "total": 0},
+        "dee": {"status": "the kernel was killed (CPU or memory limit) in cell 4", "total": 3}}
+
+
+def _read(text):
+    return list(csv.reader(io.StringIO(text)))
+
+
+def test_canvas_keeps_canvas_ids_and_has_the_points_possible_row():
+    cols = {s: {"Student": f"{s.title()}, A", "ID": str(100 + k), "SIS User ID": f"u{k}", "SIS Login ID": f"{s}@uni",
+                "Section": "L01", "email": f"{s}@uni"} for k, s in enumerate(["ada", "bob", "cy", "dee", "eve"])}
+    text, notes = canvas_csv(_key(["Student", "ID", "SIS User ID", "SIS Login ID", "Section", "email"], cols), ROWS)
+    table = _read(text)
+    assert table[0] == [*CANVAS_COLUMNS, "HW 3: Jacobians"]
+    assert table[1] == ["Points Possible", "", "", "", "", "10.5"]
+    assert table[2] == ["Ada, A", "100", "u0", "ada@uni", "L01", "9.5"]
+    assert [r[-1] for r in table[2:]] == ["9.5", "0", "", "3", ""]  # missing is 0; failed or never graded is empty
+    assert notes == [] and text.endswith("\r\n")
+
+
+def test_canvas_updates_an_existing_assignment_column_and_falls_back_to_student_ids():
+    cols = {"ada": {"name": "Ada L", "HW 3: Jacobians (4411)": "7"}}
+    text, notes = canvas_csv(_key(["name", "HW 3: Jacobians (4411)"], cols), ROWS)
+    table = _read(text)
+    assert table[0][-1] == "HW 3: Jacobians (4411)"
+    assert table[2] == ["Ada L", "", "", "ada", "", "9.5"]
+    assert len(notes) == 1 and "SIS Login ID" in notes[0]
+
+
+def test_moodle_keeps_every_roster_column_and_needs_an_identifier():
+    cols = {"ada": {"Email address": "ada@uni", "First name": "Ada"}, "bob": {"Email address": "bob@uni", "First name": "Bob"}}
+    text, notes = moodle_csv(_key(["Email address", "First name"], cols), ROWS)
+    assert _read(text) == [["student", "Email address", "First name", "HW 3: Jacobians"],
+                           ["ada", "ada@uni", "Ada", "9.5"], ["bob", "bob@uni", "Bob", "0"]]
+    assert notes == []
+    _, notes = moodle_csv(_key(["First name"], {"ada": {"First name": "Ada"}}), ROWS)
+    assert "map the student column" in notes[0]
+
+
+def test_grade_cells_and_bad_names():
+    assert grade_cell({"status": "ok", "total": 2.0}) == "2"
+    assert grade_cell({"status": "this is the workbook made for bob, not for this student: not graded", "total": 0}) == ""
+    with pytest.raises(ValueError, match="--lms: expected one of canvas, moodle; got 'blackboard'"):
+        lms_csv("blackboard", _key([], {"ada": {}}), ROWS)
