@@ -271,6 +271,27 @@ def _cmd_nb_assign(args):
     return 0
 
 
+def _cmd_nb_gradescope(args):
+    from .files import read_roster_rows
+    from .notebooks.gradescope import gradescope_config, write_gradescope
+    from .problems.spec import load_spec
+
+    config = gradescope_config(args.match, args.allow_weak_sandbox, args.timeout, args.cell_timeout, args.visibility)
+    spec = load_spec(args.spec)
+    ids, rows = read_roster_rows(args.roster)
+    paths = write_gradescope(spec, {sid: rows[sid] for sid in ids}, args.out, config, execute_solutions=not args.no_execute,
+                             force=args.force, progress=sys.stderr.isatty(), jobs=args.jobs)
+    for message in paths["messages"]:
+        print(f"note: {message}")
+    print(f"students: {paths['students']} (hand these out; students upload their one .ipynb to Gradescope)")
+    print(f"autograder: {paths['autograder']} (upload it as the assignment's autograder; it holds the key)")
+    print(f"Gradescope users are matched to the roster's student ids by their {args.match}.")
+    if not args.allow_weak_sandbox:
+        print("note: if Gradescope's container cannot run bubblewrap, runs fail loudly (no score); rebuild with "
+              "--allow-weak-sandbox to grade there with the weaker fallback sandbox")
+    return 0
+
+
 def _cmd_nb_grade(args):
     from .notebooks.batch import grade_notebooks
     from .notebooks.sandbox import describe_sandbox
@@ -442,6 +463,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                    help="worker processes, each with one kernel for its students' solutions (default: the number of cores)")
     p.set_defaults(func=_cmd_nb_assign)
+    p = nbsub.add_parser("gradescope", help="the notebooks and a Gradescope autograder.zip that grades them")
+    p.add_argument("spec", metavar="SPEC", help=SPEC_HELP)
+    p.add_argument("--roster", required=True, metavar="ROSTER.csv")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--match", default="email", choices=("email", "sid", "id", "name"),
+                   help="the Gradescope user field that holds the roster's student id")
+    p.add_argument("--visibility", default="visible", choices=("visible", "hidden", "after_due_date", "after_published"),
+                   help="when students see their score and per-part feedback")
+    p.add_argument("--timeout", type=float, default=180.0, help="seconds per notebook")
+    p.add_argument("--cell-timeout", type=float, default=30.0, help="seconds per cell")
+    p.add_argument("--allow-weak-sandbox", action="store_true",
+                   help="grade even where Gradescope's container cannot run bubblewrap (weaker isolation)")
+    p.add_argument("--no-execute", action="store_true", help="do not execute the solution notebooks")
+    p.add_argument("--force", action="store_true", help="replace a key already in --out (students may hold its workbooks)")
+    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes for the solution notebooks")
+    p.set_defaults(func=_cmd_nb_gradescope)
     p = nbsub.add_parser("grade", help="grade submitted notebooks in sandboxed kernels")
     p.add_argument("submissions", metavar="SUBMISSIONS_DIR")
     p.add_argument("--key", required=True, metavar="DIR/key")

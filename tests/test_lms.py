@@ -56,6 +56,9 @@ def test_moodle_keeps_every_roster_column_and_needs_an_identifier():
 
 def test_grade_cells_and_bad_names():
     assert grade_cell({"status": "ok", "total": 2.0}) == "2"
-    assert grade_cell({"status": "this is the workbook made for bob, not for this student: not graded", "total": 0}) == ""
+    assert grade_cell({"status": "this is the workbook made for bob, not for this student: not graded", "total": 0}) == "0"
+    assert grade_cell({"status": "not a regular file (a symbolic link): not graded", "total": 0}) == "0"
+    assert grade_cell({"status": "this notebook was made for another version of the assignment (another key): not graded",
+                       "total": 0}) == ""
     with pytest.raises(ValueError, match="--lms: expected one of canvas, moodle; got 'blackboard'"):
         lms_csv("blackboard", _key([], {"ada": {}}), ROWS)

@@ -13,7 +13,8 @@
   ``Username``, ``ID number``) to Moodle's user field and the grade column to the grade item.
 
 A grade cell is the student's total, 0 for a missing submission, and empty where the
-grader failed, never ran, or refused the file as made for another key (both LMSs leave a grade unchanged for an empty cell, so an
+grader failed, never ran, or found the workbook made from another key (the instructor's
+mix-up, not the student's) (both LMSs leave a grade unchanged for an empty cell, so an
 infrastructure failure never overwrites a grade). Only roster columns and numbers are
 written: nothing a student typed.
 """
@@ -44,7 +45,7 @@ def grade_cell(row) -> str:
     ''
     """
     status = str(row.get("status", "")) if row else ""
-    if not row or status.startswith(("grader error", "not graded")) or status.endswith("not graded"):
+    if not row or status.startswith(("grader error", "not graded")) or "(another key)" in status:
         return ""
     return "0" if row.get("status") == MISSING else f"{float(row.get('total', 0)):g}"
 
