@@ -2,8 +2,10 @@
 
 Its layout is a contract: ``problems/`` (instances as JSON, figures, a Markdown problem set
 with answers), ``prairielearn/`` (a course with one question per type), ``notebooks/`` (a
-three-student notebook assignment), ``exam/`` (two exam versions with keys), ``handouts/``
-(the sample variant's handout, no answers) and ``keys/`` (its HTML/Markdown/LaTeX key and an index).
+three-student notebook assignment, and ``autograder.zip`` for Gradescope), ``moodle/``
+(``quiz.xml``: a Moodle question bank, two Cloze variants per problem), ``exam/`` (two exam
+versions with keys), ``handouts/`` (the sample variant's handout, no answers) and ``keys/``
+(its HTML/Markdown/LaTeX key and an index).
 """
 
 from __future__ import annotations
@@ -14,7 +16,10 @@ from .documents.exam import write_exam
 from .documents.handout import write_handouts
 from .documents.keys import SAMPLE, write_keys
 from .documents.problemset import write_problem_set
+from .files import atomic_write
+from .moodle.export import write_moodle
 from .notebooks.assign import assign
+from .notebooks.gradescope import autograder_zip, gradescope_config
 from .prairielearn.export import export_course
 from .problems.spec import example_spec_path, instances_for, load_spec
 
@@ -29,12 +34,17 @@ def write_demo(out, progress=False) -> dict:
     course = export_course(spec, out / "prairielearn")
     notebooks = assign(load_spec(example_spec_path("jacobians")), SAMPLE_ROSTER, out / "notebooks", force=True,
                        allow_example_secret=True, progress=progress)  # sample data: the example secret is the point
+    atomic_write(out / "notebooks" / "autograder.zip", autograder_zip(notebooks["key"], gradescope_config()), mode=0o600)
+    moodle = write_moodle(spec, 2, out / "moodle" / "quiz.xml")
     exam = write_exam(spec, 2, out / "exam", progress=progress)
     handouts = write_handouts(spec, [SAMPLE], out / "handouts", progress=progress)
     write_keys(spec, [SAMPLE], out / "keys", progress=progress)
     return {"problem set": md, "instances": out / "problems" / "all.json",
             "PrairieLearn course": f"{course.course} ({len(course.questions)} questions; `kinegrade pl-test` runs them)",
             "notebooks": f"{notebooks['students'].parent} ({len(SAMPLE_ROSTER)} students; `kinegrade notebooks grade` grades them)",
+            "Gradescope autograder": out / "notebooks" / "autograder.zip",
+            "Moodle question bank": f"{moodle.out} ({moodle.questions} Cloze questions in {moodle.categories} categories; "
+                                    f"{len(moodle.skipped)} IK types left out)",
             "exam": f"{exam['out']} (2 versions; {'PDFs built' if exam['pdf'] else exam['message']})",
             "handouts": f"{handouts['out']} (the sample variant, no answers; {'PDF built' if handouts['pdf'] else handouts['message']})",
             "keys": out / "keys" / "index.html"}

@@ -22,7 +22,7 @@ def test_demo_layout_and_determinism(tmp_path):
     assert md.count("## Problem") == len(problems.types()) and "figures/" in md and "### Worked solution" in md
     for sub in ("prairielearn/infoCourse.json", "notebooks/students/ada.ipynb", "notebooks/key/key.json",
                 "exam/version-2/key.pdf", "exam/versions.csv", "keys/index.html", "keys/sample-student.html",
-                "handouts/sample-student.pdf", "handouts/sample-student.md"):
+                "handouts/sample-student.pdf", "handouts/sample-student.md", "notebooks/autograder.zip", "moodle/quiz.xml"):
         assert (tmp_path / "a" / sub).is_file(), sub
     files_a = sorted(p.relative_to(tmp_path / "a") for p in (tmp_path / "a").rglob("*") if p.is_file())
     files_b = sorted(p.relative_to(tmp_path / "b") for p in (tmp_path / "b").rglob("*") if p.is_file())
