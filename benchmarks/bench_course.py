@@ -30,14 +30,22 @@ from kinegrade.problems.spec import example_spec_path, load_spec
 
 
 def plain_nbclient(paths, ikin: bytes) -> float:
-    """Seconds per notebook for nbclient, one fresh kernel per notebook, one after another."""
-    t0 = time.perf_counter()
-    for path in paths:
-        nb = nbformat.read(path, 4)
-        with tempfile.TemporaryDirectory() as tmp:
-            Path(tmp, "ikin_api.py").write_bytes(ikin)
-            NotebookClient(nb, timeout=120, kernel_name="python3", resources={"metadata": {"path": tmp}}).execute()
-    return (time.perf_counter() - t0) / len(paths)
+    """Seconds per notebook for nbclient, one fresh kernel per notebook, one after another (their stderr hushed)."""
+    saved = os.dup(2)
+    null = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(null, 2)  # the anchor's kernels warn about TCP on stderr; the table is what this prints
+    try:
+        t0 = time.perf_counter()
+        for path in paths:
+            nb = nbformat.read(path, 4)
+            with tempfile.TemporaryDirectory() as tmp:
+                Path(tmp, "ikin_api.py").write_bytes(ikin)
+                NotebookClient(nb, timeout=120, kernel_name="python3", resources={"metadata": {"path": tmp}}).execute()
+        return (time.perf_counter() - t0) / len(paths)
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(null)
 
 
 def main():

@@ -128,9 +128,17 @@ def test_each_failure_mode_gets_its_row(graded, sid, status, total, note):
 
 
 def test_partial_answers_survive_a_crash(graded):
-    for sid in ("sigint", "segfault", "forkbomb"):
+    for sid in ("sigint", "segfault"):
         parts = graded["rows"][sid]["parts"]
         assert parts["p1_V_s"]["points"] > 0 and parts["p1_V_b_prime"]["points"] == 0  # answered before the crash only
+
+
+def test_a_fork_bomb_is_stopped_at_the_process_limit(graded):
+    # The bomb's forks fail once its uid holds the process limit; what it answered before counts.
+    feedback = (graded["out"] / "feedback" / "forkbomb.html").read_text()
+    stopped = re.search(r"stopped after (\d+) \[Errno 11\]", feedback)
+    assert stopped and int(stopped.group(1)) < 64, feedback[-2000:]
+    assert graded["rows"]["forkbomb"]["parts"]["p1_V_s"]["points"] > 0
 
 
 def test_wrong_types_and_missing_variables_are_explained(graded):

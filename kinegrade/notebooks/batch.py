@@ -58,6 +58,7 @@ class Job:
     kernel_python: str | None = None
     title: str = ""
     note: str | None = None
+    spare: bool = False  # a process-pool batch: this worker keeps the next kernel started ahead (fresh for each student)
 
 
 def load_key(key_dir) -> dict:
@@ -114,7 +115,7 @@ def grade_submission(job: Job) -> dict:
                 raise Rejected(status)
             files = dict(job.files)
             run = run_notebook(nb, [v for v, _, _ in variables], job.kind, job.limits, files,
-                               kernel_python(job.kernel_python))
+                               kernel_python(job.kernel_python), spare=job.spare)
             row["status"] = run.status
             row["notes"] += run.notes
             if run.status == "ok" and not _attempted(run.answers, variables):
@@ -233,7 +234,8 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
             _append(results_path, rows[sid])
     fingerprints = {s: e.get("fingerprint") for s, e in key["students"].items() if e.get("fingerprint")}
     job_list = [Job(str(matches[s].path), s, key["students"][s], limits, kind, {"ikin_api.py": ikin}, digest,
-                    fingerprints, kernel_python_path, key.get("title", ""), matches[s].note) for s in todo]
+                    fingerprints, kernel_python_path, key.get("title", ""), matches[s].note, spare=not scheduler)
+                for s in todo]
     jobs = jobs or os.cpu_count() or 1
     finished = 0
 

@@ -39,6 +39,32 @@ class CellRun:
     lost_output: bool = False
 
 
+def _high_pipe() -> tuple:
+    """A pipe whose write end is numbered 100 or more: clear of the sandbox wrapper's fd 9 (the seccomp program)."""
+    import fcntl
+
+    r, w = os.pipe()
+    high = fcntl.fcntl(w, fcntl.F_DUPFD_CLOEXEC, 100)
+    os.close(w)
+    return r, high
+
+
+def _read_until(fd: int, end: bytes, timeout: float, limit: int = 65536) -> bytes:
+    """What ``fd`` (a pipe) gives until it ends with ``end`` (trailing whitespace aside), EOF, or ``timeout`` seconds."""
+    import select
+
+    data, deadline = b"", time.monotonic() + timeout
+    while len(data) < limit and not data.rstrip().endswith(end):
+        ready, _, _ = select.select([fd], [], [], max(0.0, deadline - time.monotonic()))
+        if not ready:
+            break
+        chunk = os.read(fd, 4096)
+        if not chunk:
+            break
+        data += chunk
+    return data
+
+
 def _kernel_manager_class():
     from jupyter_client import KernelManager
 
@@ -81,11 +107,18 @@ class Kernel:
         Name -> bytes, put read-only in the kernel's working folder (``ikin_api.py``).
     python : KernelPython, optional
         The kernel interpreter (default: this one).
+    forked : bool
+        In a bwrap sandbox, fork the kernel from this process's pre-imported zygote into the
+        fresh sandbox (:mod:`.zygote`) instead of starting an interpreter in it; the kernel is
+        started the usual way where the zygote cannot run.
     """
 
-    def __init__(self, kind: str, limits: Limits, files: dict | None = None, python: KernelPython | None = None):
+    def __init__(self, kind: str, limits: Limits, files: dict | None = None, python: KernelPython | None = None,
+                 forked: bool = True):
         self.kind, self.limits, self.files = kind, limits, dict(files or {})
         self.python = python or kernel_python()
+        self.forked = forked and kind == "bwrap"
+        self.zygote = self.rid = self.holder = None
         self.km = self.kc = self.ctx = None
         self.output_bytes = 0
         self.uid = os.geteuid()
@@ -142,6 +175,8 @@ class Kernel:
         os.chmod(self.runtime, 0o700)
         cls = _kernel_manager_class()
         self.ctx = _context(self.limits)
+        if self.forked and self._start_forked(cls, home, host_files, seccomp):
+            return
         km = cls(kernel_name="python3", transport="ipc", ip=os.path.join(self.runtime, "k"), context=self.ctx,
                  connection_file=os.path.join(self.runtime, "kernel.json"))
         km.sandbox_cmd = sandbox_command(self.kind, self.python, runtime=self.runtime, home=home, uid=self.uid,
@@ -165,13 +200,114 @@ class Kernel:
             os.chmod(km.connection_file, 0o600)
         self.started = time.monotonic()
 
+    def _start_forked(self, cls, home, host_files, seccomp) -> bool:
+        """Start the kernel from the zygote in a holder sandbox; False (nothing left running) if that cannot be done."""
+        import json
+
+        from jupyter_client import BlockingKernelClient
+
+        from .zygote import zygote_for
+
+        z = zygote_for(self.python)
+        if z is None:
+            return False
+        r, w = _high_pipe()
+        try:
+            cmd = sandbox_command(self.kind, self.python, runtime=self.runtime, home=home, uid=self.uid, limits=self.limits,
+                                  files=host_files, seccomp=seccomp, cgroup_procs=self.cgroup.procs if self.cgroup else (),
+                                  holder_info_fd=w)
+            self.holder = subprocess.Popen(cmd, pass_fds=(w,), stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                           stderr=subprocess.DEVNULL, cwd="/", env={"PATH": "/usr/local/bin:/usr/bin:/bin"})
+            os.close(w)
+            w = None
+            ready_r = self.holder.stdout.fileno()
+            # bubblewrap reports the namespaces as soon as it made them, before it builds the file system in them:
+            # the kernel may join only once the holder runs, in the finished sandbox.
+            info = json.loads(_read_until(r, b"}", 30).decode())
+            if _read_until(ready_r, b"ready", 30).strip() != b"ready":
+                raise RuntimeError("the sandbox did not start")
+            namespaces = {ns: int(info[f"{ns}-namespace"]) for ns in ("net", "ipc", "uts", "pid", "mnt")}
+            km = cls(kernel_name="python3", transport="ipc", ip=os.path.join(self.runtime, "k"), context=self.ctx,
+                     connection_file=os.path.join(self.runtime, "kernel.json"))
+            km.sandbox_uid = self.uid
+            km.write_connection_file()
+            self.zygote, self.km = z, km
+            self.rid = z.spawn(holder=int(info["child-pid"]), namespaces=namespaces, uid=self.uid, home=HOME,
+                               connection_file=km.connection_file, cgroup_procs=self.cgroup.procs if self.cgroup else (),
+                               limits=self.limits, seccomp=userns_filter())
+            self.kc = BlockingKernelClient(context=self.ctx)
+            self.kc.load_connection_file(km.connection_file)
+            self.kc.start_channels()
+            self._wait_ready(max(30.0, self.limits.cell_timeout))
+        except Exception:
+            if w is not None:
+                os.close(w)
+            self.kill()
+            if self.kc is not None:
+                self.kc.stop_channels()
+            self.kc = self.km = self.zygote = self.rid = self.holder = None
+            return False
+        finally:
+            os.close(r)
+            if self.holder is not None and self.holder.stdout is not None:
+                self.holder.stdout.close()  # it said ready; nothing else comes on it
+        os.chown(self.runtime, 0, 0)
+        os.chmod(self.runtime, 0o711)
+        os.chown(km.connection_file, 0, 0)
+        os.chmod(km.connection_file, 0o600)
+        self.started = time.monotonic()
+        return True
+
+    def _wait_ready(self, timeout: float):
+        """Until the kernel answers kernel_info and its IOPub carries the idle status of that request.
+
+        The second proves our IOPub subscription is live, so no output of the first cell can be
+        lost (jupyter_client's wait_for_ready waits 0.2 s of IOPub silence instead).
+        """
+        deadline = time.monotonic() + timeout
+        msg_id, replied = self.kc.kernel_info(), False
+        while True:
+            if time.monotonic() > deadline or not self.alive():
+                raise RuntimeError(f"the kernel did not start (holder {self.holder.poll()}, kernel "
+                                   f"{self.zygote.exit_code(self.rid)}: {self.zygote.errors.get(self.rid, '')})")
+            if not replied:
+                try:
+                    msg = self.kc.get_shell_msg(timeout=0.05)
+                except queue.Empty:
+                    continue
+                replied = isinstance(msg, dict) and msg.get("msg_type") == "kernel_info_reply"
+                last = time.monotonic()
+                continue
+            try:
+                msg = self.kc.get_iopub_msg(timeout=0.05)
+            except queue.Empty:
+                if time.monotonic() > last + 0.1:  # the status was published before we subscribed: ask again
+                    msg_id, replied = self.kc.kernel_info(), False
+                continue
+            if isinstance(msg, dict) and msg.get("msg_type") == "status" \
+                    and msg.get("parent_header", {}).get("msg_id") == msg_id \
+                    and msg.get("content", {}).get("execution_state") == "idle":
+                return
+
     def alive(self) -> bool:
+        if self.holder is not None:
+            return self.holder.poll() is None and self.zygote.exit_code(self.rid) is None
         proc = getattr(self.km.provisioner, "process", None)
         return proc is not None and proc.poll() is None
 
     def exit_code(self):
+        if self.holder is not None:
+            code = self.zygote.exit_code(self.rid)
+            return code if code is not None or self.holder.poll() is None else -9
         proc = getattr(self.km.provisioner, "process", None)
         return None if proc is None else proc.poll()
+
+    def interrupt(self):
+        """Ask the kernel to interrupt the running cell (an ``interrupt_request`` on its control channel)."""
+        if self.holder is not None:
+            self.kc.control_channel.send(self.kc.session.msg("interrupt_request", content={}))
+        else:
+            self.km.interrupt_kernel()
 
     def _wait(self, msg_id, run: CellRun, collect: bool, reply: bool) -> CellRun:
         """Follow one request to its end: the idle status (cells) or the shell reply (evaluations)."""
@@ -193,7 +329,7 @@ class Kernel:
             if now > deadline and interrupted_at is None:
                 interrupted_at = now
                 try:
-                    self.km.interrupt_kernel()
+                    self.interrupt()
                 except Exception:
                     pass
             if interrupted_at is not None and now > interrupted_at + 2.0:
@@ -283,6 +419,13 @@ class Kernel:
         return self._wait(msg_id, CellRun("ok"), False, reply=True)
 
     def kill(self):
+        if self.holder is not None:  # the holder's end ends the sandbox's PID namespace, and the kernel in it
+            try:
+                self.holder.kill()
+                self.holder.wait(timeout=10)
+            except Exception:
+                pass
+            return
         try:
             self.km.shutdown_kernel(now=True)
         except Exception:
@@ -294,9 +437,73 @@ class Kernel:
                 self.kc.stop_channels()
         except Exception:
             pass
-        if self.km is not None:
+        if self.km is not None or self.holder is not None:
             self.kill()
+        if self.zygote is not None:
+            self.zygote.forget(self.rid)
         if self.ctx is not None:
             self.ctx.destroy(linger=0)
         self._stack.close()
         return False
+
+
+# --- a spare kernel per process, started while the last student's answers are graded -------------
+
+_spare: dict = {"config": None, "future": None, "pool": None, "finalizer": None}
+
+
+def _config(kind, limits, files, python) -> tuple:
+    return (kind, limits, tuple(sorted((name, bytes(data)) for name, data in (files or {}).items())),
+            (python or kernel_python()).executable)
+
+
+def _spare_kernel():
+    """The spare's kernel once started (None if it could not start), with the spare slot emptied."""
+    future, _spare["future"], _spare["config"] = _spare["future"], None, None
+    if future is None:
+        return None
+    try:
+        return future.result()
+    except Exception:
+        return None
+
+
+def _close_spare() -> None:
+    kernel = _spare_kernel()
+    if kernel is not None:
+        kernel.__exit__(None, None, None)
+
+
+def take_kernel(kind: str, limits: Limits, files: dict, python: KernelPython | None = None) -> Kernel:
+    """A started kernel for one notebook: the spare (never used by anyone) if it was made for this, else a new one.
+
+    The caller owns it (``__exit__`` ends it). Its total deadline counts from now.
+    """
+    same = _spare["config"] == _config(kind, limits, files, python)
+    kernel = _spare_kernel()
+    if kernel is not None and (not same or not kernel.alive()):
+        kernel.__exit__(None, None, None)
+        kernel = None
+    if kernel is None:
+        return Kernel(kind, limits, files, python).__enter__()
+    kernel.started = time.monotonic()
+    return kernel
+
+
+def start_spare(kind: str, limits: Limits, files: dict, python: KernelPython | None = None) -> None:
+    """Start the next notebook's kernel (a fresh sandbox of its own) in the background; :func:`take_kernel` takes it.
+
+    One long-lived thread starts every spare: the sandbox dies with the thread that started it
+    (bubblewrap's ``--die-with-parent`` and the zygote's parent-death signal follow the thread).
+    """
+    import multiprocessing.util
+    from concurrent.futures import ThreadPoolExecutor
+
+    _close_spare()
+    if _spare["pool"] is None:
+        _spare["pool"] = ThreadPoolExecutor(max_workers=1, thread_name_prefix="kinegrade-spare")
+    if _spare["finalizer"] is None:
+        # Pool workers leave through os._exit, which skips atexit: multiprocessing's finalizers still run.
+        _spare["finalizer"] = multiprocessing.util.Finalize(None, _close_spare, exitpriority=10)
+    _spare["config"] = _config(kind, limits, files, python)
+    _spare["future"] = _spare["pool"].submit(lambda: Kernel(kind, limits, files, python).__enter__())

@@ -17,7 +17,7 @@ import json
 import secrets
 from dataclasses import dataclass, field
 
-from .kernel import Kernel
+from .kernel import Kernel, start_spare, take_kernel
 from .sandbox import KernelPython, Limits
 from .untrusted import clean_text
 
@@ -104,11 +104,14 @@ def _answers(text):
     return value if isinstance(value, dict) else None
 
 
-def run_notebook(nb, variables, kind: str, limits: Limits, files: dict, python: KernelPython | None = None) -> RunResult:
+def run_notebook(nb, variables, kind: str, limits: Limits, files: dict, python: KernelPython | None = None,
+                 spare: bool = False) -> RunResult:
     """Run every code cell of ``nb`` (parsed, validated, cleaned) in a fresh sandbox; outputs go into ``nb``.
 
     Outputs the submission carried are dropped first: a cell the kernel never reached
-    shows nothing rather than what the student wrote into the file.
+    shows nothing rather than what the student wrote into the file. With ``spare`` (a
+    batch), the kernel is the one started ahead for this process, and the next student's
+    is started while this one runs (:func:`~.kernel.start_spare`): never the same sandbox twice.
     """
     result = RunResult()
     for cell in nb.cells:
@@ -116,42 +119,52 @@ def run_notebook(nb, variables, kind: str, limits: Limits, files: dict, python: 
             cell.outputs, cell.execution_count = [], None
     reader = f"_kg_{secrets.token_hex(8)}"
     checkpoint = f"{reader}({list(variables)!r})"
-    with Kernel(kind, limits, files, python) as kernel:
-        setup = kernel.execute(checkpoint_setup(reader), collect=False)
-        if setup.status != "ok":
-            raise RuntimeError(f"the answer reader could not be set up ({setup.status}: {setup.error})")
-        for k, cell in enumerate(nb.cells):
-            if cell.cell_type != "code":
-                continue
-            run = kernel.execute(cell.source)
-            cell.outputs = run.outputs
-            if run.truncated and "output truncated" not in " ".join(result.notes):
-                result.notes.append(f"output truncated (over {limits.output_bytes // 1024} KiB) from cell {k + 1}")
-            if run.lost_output:
-                result.notes.append(f"cell {k + 1}: output dropped (a message over {limits.message_bytes // 1024 ** 2} MiB)")
-            if run.status == "error":
-                result.notes.append(clean_text(f"cell {k + 1}: {run.error}", 300))
-            elif run.status == "timeout" and kernel.alive():
-                result.notes.append(f"cell {k + 1}: stopped after {limits.cell_timeout:g} s (interrupted)")
-            elif run.status in ("timeout", "dead", "total-timeout"):
-                if run.status == "total-timeout":
-                    result.status = f"total time limit ({limits.total_timeout:g} s) in cell {k + 1}"
-                elif run.status == "timeout":
-                    result.status = f"cell {k + 1} ran over {limits.cell_timeout:g} s and ignored the interrupt"
-                elif run.error:
-                    result.status = f"{run.error} in cell {k + 1}"
-                else:
-                    result.status = f"{death_reason(kernel.exit_code())} in cell {k + 1}"
-                break
-            ck = kernel.evaluate(checkpoint)
-            answers = _answers(ck.value)
-            if answers is not None:
-                result.answers = answers
-            elif ck.status in ("ok", "timeout") and "answers could not be read back" not in " ".join(result.notes):
-                result.notes.append(f"the answers could not be read back after cell {k + 1}")
-            if ck.status == "timeout" and kernel.alive():
-                continue
-            if ck.status in ("dead", "total-timeout", "timeout"):
-                result.status = f"{death_reason(kernel.exit_code())} after cell {k + 1}"
-                break
+    kernel = take_kernel(kind, limits, files, python) if spare else Kernel(kind, limits, files, python).__enter__()
+    try:
+        if spare:
+            start_spare(kind, limits, files, python)  # the next student's, while this one's cells run
+        _run_cells(nb, kernel, reader, checkpoint, limits, result)
+    finally:
+        kernel.__exit__(None, None, None)
     return result
+
+
+def _run_cells(nb, kernel, reader, checkpoint, limits, result) -> None:
+    """Every code cell in ``kernel``, with a checkpoint after each; notes, status and answers go into ``result``."""
+    setup = kernel.execute(checkpoint_setup(reader), collect=False)
+    if setup.status != "ok":
+        raise RuntimeError(f"the answer reader could not be set up ({setup.status}: {setup.error})")
+    for k, cell in enumerate(nb.cells):
+        if cell.cell_type != "code":
+            continue
+        run = kernel.execute(cell.source)
+        cell.outputs = run.outputs
+        if run.truncated and "output truncated" not in " ".join(result.notes):
+            result.notes.append(f"output truncated (over {limits.output_bytes // 1024} KiB) from cell {k + 1}")
+        if run.lost_output:
+            result.notes.append(f"cell {k + 1}: output dropped (a message over {limits.message_bytes // 1024 ** 2} MiB)")
+        if run.status == "error":
+            result.notes.append(clean_text(f"cell {k + 1}: {run.error}", 300))
+        elif run.status == "timeout" and kernel.alive():
+            result.notes.append(f"cell {k + 1}: stopped after {limits.cell_timeout:g} s (interrupted)")
+        elif run.status in ("timeout", "dead", "total-timeout"):
+            if run.status == "total-timeout":
+                result.status = f"total time limit ({limits.total_timeout:g} s) in cell {k + 1}"
+            elif run.status == "timeout":
+                result.status = f"cell {k + 1} ran over {limits.cell_timeout:g} s and ignored the interrupt"
+            elif run.error:
+                result.status = f"{run.error} in cell {k + 1}"
+            else:
+                result.status = f"{death_reason(kernel.exit_code())} in cell {k + 1}"
+            break
+        ck = kernel.evaluate(checkpoint)
+        answers = _answers(ck.value)
+        if answers is not None:
+            result.answers = answers
+        elif ck.status in ("ok", "timeout") and "answers could not be read back" not in " ".join(result.notes):
+            result.notes.append(f"the answers could not be read back after cell {k + 1}")
+        if ck.status == "timeout" and kernel.alive():
+            continue
+        if ck.status in ("dead", "total-timeout", "timeout"):
+            result.status = f"{death_reason(kernel.exit_code())} after cell {k + 1}"
+            break

@@ -219,12 +219,16 @@ _WRAPPER = ('f="$1"; shift; while [ "$1" != "--" ]; do echo $$ > "$1" || exit 97
 
 
 def sandbox_command(kind: str, python: KernelPython, *, runtime: str, home: str, uid: int, limits: Limits,
-                    files: dict, seccomp: str = "", cgroup_procs=()) -> list:
+                    files: dict, seccomp: str = "", cgroup_procs=(), holder_info_fd: int | None = None) -> list:
     """The command that starts ``python -m ipykernel_launcher`` for one kernel, before its ``-f`` argument.
 
     ``files`` maps names in the kernel's home to host files bound read-only there
     (``ikin_api.py``); ``seccomp`` is the path of the filter program (bwrap only);
-    ``cgroup_procs`` are the control-group files the kernel joins.
+    ``cgroup_procs`` are the control-group files the kernel joins. With ``holder_info_fd``
+    (bwrap only) the sandbox is the same but runs only a holder (``sleep``): bubblewrap
+    writes its namespaces to that descriptor, and the holder prints ``ready`` on its standard
+    output once it runs, that is once the sandbox is complete (its root switched, everything
+    mounted); a forked kernel then joins it (:mod:`.zygote`).
     """
     if kind not in KINDS:
         raise ValueError(f"sandbox: expected one of {KINDS}; got {kind!r}")
@@ -254,6 +258,9 @@ def sandbox_command(kind: str, python: KernelPython, *, runtime: str, home: str,
                 "--die-with-parent", "--new-session", "--chdir", home]
         if seccomp:
             cmd += ["--seccomp", "9"]
+        if holder_info_fd is not None:
+            return wrapper + cmd + ["--info-fd", str(holder_info_fd), "--", "/bin/sh", "-c",
+                                    "echo ready; exec sleep infinity >/dev/null"]
         return wrapper + cmd + ["--"] + env + limit + drop + kernel
     prefix = []
     if shutil.which("unshare") and os.geteuid() == 0:

@@ -9,6 +9,7 @@ becomes markup.
 from __future__ import annotations
 
 import html
+from functools import lru_cache
 
 from ..problems.text import BlockKind, SpanKind, blocks, spans
 
@@ -24,8 +25,9 @@ def mathjax(tex: str, display: bool = False) -> str:
     return f"$${body}$$" if display else f"${body}$"
 
 
+@lru_cache(maxsize=8192)
 def mathml(tex: str, display: bool = False) -> str:
-    """LaTeX math as MathML (latex2mathml): no network, no MathJax needed."""
+    """LaTeX math as MathML (latex2mathml): no network, no MathJax needed (cached: a class's feedback repeats its math)."""
     from latex2mathml.converter import convert
 
     body = tex.replace(r"\,", " ").replace(r"\quad", r"\;\;")

@@ -1,0 +1,113 @@
+"""Kernels forked from the pre-imported zygote into fresh sandboxes (issue 17) are kernels started from scratch
+in every property the sandbox promises: compared side by side with a kernel started the old way."""
+
+import json
+import os
+
+import pytest
+
+from kinegrade.notebooks import kernel as kernel_module
+from kinegrade.notebooks.kernel import Kernel, start_spare, take_kernel
+from kinegrade.notebooks.sandbox import Limits, detect_sandbox, kernel_env
+from kinegrade.notebooks.uids import BASE_UID, UID_COUNT
+
+pytestmark = pytest.mark.xdist_group("sandbox")
+
+LIMITS = Limits(cell_timeout=5, total_timeout=60)
+
+PROBE = r'''
+import json, os, resource, socket, sys
+status = dict(line.split(":", 1) for line in open("/proc/self/status").read().splitlines() if ":" in line)
+fds = []
+for f in os.listdir("/proc/self/fd"):
+    try:
+        target = os.readlink(f"/proc/self/fd/{f}")
+        if "/.ipython/" not in target:  # the history database: a forked kernel keeps its history in memory
+            fds.append(target.split(":")[0].split("[")[0])
+    except FileNotFoundError:  # the listing's own descriptor
+        pass
+try:
+    import kinegrade
+    grader = "importable"
+except ImportError:
+    grader = "masked"
+print(json.dumps({
+    "uid": os.getuid(), "euid": os.geteuid(), "gid": os.getgid(), "groups": os.getgroups(),
+    "caps": [status[k].strip() for k in ("CapInh", "CapPrm", "CapEff", "CapAmb")],
+    "no_new_privs": status["NoNewPrivs"].strip(), "seccomp": status["Seccomp"].strip(),
+    "rlimits": [resource.getrlimit(r) for r in (resource.RLIMIT_AS, resource.RLIMIT_CPU, resource.RLIMIT_NPROC,
+                                                resource.RLIMIT_FSIZE)],
+    "env": sorted(os.environ), "environ_file": sorted(k.split("=")[0] for k in open("/proc/self/environ").read().split("\0") if k),
+    "cwd": os.getcwd(), "home_first": os.getcwd() in sys.path[:2], "hostname": socket.gethostname(),
+    "sid": os.getsid(0), "pid_small": os.getpid() < 20,
+    "root": sorted(os.listdir("/")), "tmp": sorted(os.listdir("/tmp")), "grader": grader,
+    "net": sorted(os.listdir("/sys/class/net")) if os.path.isdir("/sys/class/net") else None,
+    "cgroup": open("/proc/self/cgroup").read().count("kinegrade-"),
+    "fds": sorted(set(fds)), "modules": "kinegrade" in " ".join(sys.modules),
+}))
+'''
+
+
+@pytest.fixture(scope="module", autouse=True)
+def needs_bwrap():
+    assert detect_sandbox() == "bwrap", "these tests need bubblewrap (the CI installs it)"
+
+
+def _probe(kernel) -> dict:
+    run = kernel.execute(PROBE)
+    assert run.status == "ok", run.error
+    return json.loads("".join(o.get("text", "") for o in run.outputs))
+
+
+def test_a_forked_kernel_has_every_property_of_one_started_from_scratch():
+    with Kernel("bwrap", LIMITS, {"ikin_api.py": b"X = 1\n"}, forked=False) as classic:
+        assert classic.holder is None
+        old = _probe(classic)
+    with Kernel("bwrap", LIMITS, {"ikin_api.py": b"X = 1\n"}) as forked:
+        assert forked.holder is not None, "the zygote should have started this kernel"
+        new = _probe(forked)
+    for p in (old, new):
+        assert BASE_UID < p["uid"] <= BASE_UID + UID_COUNT and p["uid"] == p["euid"] == p["gid"] and p["groups"] == []
+        assert p["caps"] == ["0000000000000000"] * 4 and p["no_new_privs"] == "1" and p["seccomp"] == "2"
+        assert p["grader"] == "masked" and not p["modules"] and p["hostname"] == "sandbox" and p["pid_small"]
+    same = ("caps", "no_new_privs", "seccomp", "rlimits", "env", "cwd", "home_first", "hostname", "root",
+            "grader", "net", "cgroup", "fds")
+    assert os.getsid(0) not in (old["sid"], new["sid"])  # a session of its own, apart from the grader's terminal
+    assert {k: new[k] for k in same} == {k: old[k] for k in same}
+    # The environment each process began with is the allow-list, nothing of the grader's.
+    assert new["environ_file"] == old["environ_file"] == sorted(kernel_env("/home/student"))
+
+
+def test_each_notebook_gets_a_fresh_sandbox_even_when_its_kernel_was_started_ahead():
+    first = take_kernel("bwrap", LIMITS, {})
+    try:
+        start_spare("bwrap", LIMITS, {})  # the next student's, started while this one runs
+        assert first.execute("open('/tmp/left-behind', 'w').write('x'); import os; os.makedirs('/home/student/d')").status == "ok"
+        mine = _probe(first)
+    finally:
+        first.__exit__(None, None, None)
+    second = take_kernel("bwrap", LIMITS, {})
+    try:
+        theirs = _probe(second)
+        assert second.holder is not None and theirs["uid"] != mine["uid"]
+        assert "left-behind" in mine["tmp"] and "left-behind" not in theirs["tmp"]
+        assert second.execute("import os; assert not os.path.exists('/home/student/d')").status == "ok"
+    finally:
+        second.__exit__(None, None, None)
+        kernel_module._close_spare()
+
+
+def test_a_forked_kernel_that_exits_or_is_killed_is_seen_dead():
+    with Kernel("bwrap", LIMITS, {}) as k:
+        run = k.execute("import os; os._exit(3)")
+        assert run.status == "dead" and k.exit_code() == 3 and not k.alive()
+    with Kernel("bwrap", LIMITS, {}) as k:
+        assert k.alive()
+        k.kill()
+        assert not k.alive() and k.exit_code() is not None
+
+
+def test_without_a_zygote_the_kernel_starts_the_old_way(monkeypatch):
+    monkeypatch.setattr("kinegrade.notebooks.zygote.zygote_for", lambda python: None)
+    with Kernel("bwrap", LIMITS, {}) as k:
+        assert k.holder is None and k.execute("x = 1").status == "ok"
