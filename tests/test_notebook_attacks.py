@@ -105,6 +105,7 @@ def _spec_file(base, spec):
 def test_honest_students_keep_full_marks_and_every_row_is_written(batch):
     for sid in HONEST + ["jsmith", "klee", "Ada.Lovelace@uni.edu"]:
         assert batch["rows"][sid]["status"] == "ok" and batch["rows"][sid]["total"] == 6, (sid, batch["rows"][sid])
+        assert batch["rows"][sid]["kernel"] == "forked"  # the attacks in this batch ran against zygote-forked kernels
     with open(batch["out"] / "grades.csv", newline="", encoding="utf-8") as fh:
         grades = list(csv.DictReader(fh))
     assert [g["student"] for g in grades] == ROSTER

@@ -127,6 +127,12 @@ def test_each_failure_mode_gets_its_row(graded, sid, status, total, note):
         assert any(note in n for n in row["notes"]), row["notes"]
 
 
+def test_a_class_batch_forks_its_kernels_from_the_zygote(graded):
+    # 18 notebooks on 2 workers: each worker's zygote forks every kernel into a fresh sandbox (see test_zygote.py).
+    ran = [r for r in graded["rows"].values() if "kernel" in r]
+    assert len(ran) >= 14 and all(r["kernel"] == "forked" for r in ran), [(r["student"], r.get("kernel")) for r in ran]
+
+
 def test_partial_answers_survive_a_crash(graded):
     for sid in ("sigint", "segfault"):
         parts = graded["rows"][sid]["parts"]

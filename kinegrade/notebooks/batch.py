@@ -59,6 +59,7 @@ class Job:
     title: str = ""
     note: str | None = None
     spare: bool = False  # a process-pool batch: this worker keeps the next kernel started ahead (fresh for each student)
+    forked: bool = False  # kernels forked from the worker's pre-imported zygote into each fresh sandbox
 
 
 def load_key(key_dir) -> dict:
@@ -115,8 +116,9 @@ def grade_submission(job: Job) -> dict:
                 raise Rejected(status)
             files = dict(job.files)
             run = run_notebook(nb, [v for v, _, _ in variables], job.kind, job.limits, files,
-                               kernel_python(job.kernel_python), spare=job.spare)
+                               kernel_python(job.kernel_python), spare=job.spare, forked=job.forked)
             row["status"] = run.status
+            row["kernel"] = "forked" if run.forked else "started"
             row["notes"] += run.notes
             if run.status == "ok" and not _attempted(run.answers, variables):
                 row["status"] = NOT_ATTEMPTED
@@ -233,10 +235,12 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
                          "max": max_points, "sandbox": kind, "key": digest}
             _append(results_path, rows[sid])
     fingerprints = {s: e.get("fingerprint") for s, e in key["students"].items() if e.get("fingerprint")}
-    job_list = [Job(str(matches[s].path), s, key["students"][s], limits, kind, {"ikin_api.py": ikin}, digest,
-                    fingerprints, kernel_python_path, key.get("title", ""), matches[s].note, spare=not scheduler)
-                for s in todo]
     jobs = jobs or os.cpu_count() or 1
+    # A zygote and kernels started ahead pay for themselves from about three notebooks per worker.
+    warm = len(todo) >= 3 * jobs
+    job_list = [Job(str(matches[s].path), s, key["students"][s], limits, kind, {"ikin_api.py": ikin}, digest,
+                    fingerprints, kernel_python_path, key.get("title", ""), matches[s].note, spare=warm and not scheduler,
+                    forked=warm) for s in todo]
     finished = 0
 
     def record(row):

@@ -109,12 +109,13 @@ class Kernel:
         The kernel interpreter (default: this one).
     forked : bool
         In a bwrap sandbox, fork the kernel from this process's pre-imported zygote into the
-        fresh sandbox (:mod:`.zygote`) instead of starting an interpreter in it; the kernel is
-        started the usual way where the zygote cannot run.
+        fresh sandbox (:mod:`.zygote`) instead of starting an interpreter in it (worth it from
+        about three kernels per process: the zygote's own start costs about a second); the
+        kernel is started the usual way where the zygote cannot run.
     """
 
     def __init__(self, kind: str, limits: Limits, files: dict | None = None, python: KernelPython | None = None,
-                 forked: bool = True):
+                 forked: bool = False):
         self.kind, self.limits, self.files = kind, limits, dict(files or {})
         self.python = python or kernel_python()
         self.forked = forked and kind == "bwrap"
@@ -452,9 +453,9 @@ class Kernel:
 _spare: dict = {"config": None, "future": None, "pool": None, "finalizer": None}
 
 
-def _config(kind, limits, files, python) -> tuple:
+def _config(kind, limits, files, python, forked) -> tuple:
     return (kind, limits, tuple(sorted((name, bytes(data)) for name, data in (files or {}).items())),
-            (python or kernel_python()).executable)
+            (python or kernel_python()).executable, forked)
 
 
 def _spare_kernel():
@@ -474,23 +475,23 @@ def _close_spare() -> None:
         kernel.__exit__(None, None, None)
 
 
-def take_kernel(kind: str, limits: Limits, files: dict, python: KernelPython | None = None) -> Kernel:
+def take_kernel(kind: str, limits: Limits, files: dict, python: KernelPython | None = None, forked: bool = False) -> Kernel:
     """A started kernel for one notebook: the spare (never used by anyone) if it was made for this, else a new one.
 
     The caller owns it (``__exit__`` ends it). Its total deadline counts from now.
     """
-    same = _spare["config"] == _config(kind, limits, files, python)
+    same = _spare["config"] == _config(kind, limits, files, python, forked)
     kernel = _spare_kernel()
     if kernel is not None and (not same or not kernel.alive()):
         kernel.__exit__(None, None, None)
         kernel = None
     if kernel is None:
-        return Kernel(kind, limits, files, python).__enter__()
+        return Kernel(kind, limits, files, python, forked).__enter__()
     kernel.started = time.monotonic()
     return kernel
 
 
-def start_spare(kind: str, limits: Limits, files: dict, python: KernelPython | None = None) -> None:
+def start_spare(kind: str, limits: Limits, files: dict, python: KernelPython | None = None, forked: bool = False) -> None:
     """Start the next notebook's kernel (a fresh sandbox of its own) in the background; :func:`take_kernel` takes it.
 
     One long-lived thread starts every spare: the sandbox dies with the thread that started it
@@ -505,5 +506,5 @@ def start_spare(kind: str, limits: Limits, files: dict, python: KernelPython | N
     if _spare["finalizer"] is None:
         # Pool workers leave through os._exit, which skips atexit: multiprocessing's finalizers still run.
         _spare["finalizer"] = multiprocessing.util.Finalize(None, _close_spare, exitpriority=10)
-    _spare["config"] = _config(kind, limits, files, python)
-    _spare["future"] = _spare["pool"].submit(lambda: Kernel(kind, limits, files, python).__enter__())
+    _spare["config"] = _config(kind, limits, files, python, forked)
+    _spare["future"] = _spare["pool"].submit(lambda: Kernel(kind, limits, files, python, forked).__enter__())

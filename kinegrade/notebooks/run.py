@@ -32,6 +32,7 @@ class RunResult:
     status: str = "ok"
     notes: list = field(default_factory=list)
     answers: dict = field(default_factory=dict)
+    forked: bool = False  # the kernel was forked from the zygote into its sandbox (not started in it)
 
 
 def checkpoint_setup(name: str) -> str:
@@ -105,13 +106,14 @@ def _answers(text):
 
 
 def run_notebook(nb, variables, kind: str, limits: Limits, files: dict, python: KernelPython | None = None,
-                 spare: bool = False) -> RunResult:
+                 spare: bool = False, forked: bool = False) -> RunResult:
     """Run every code cell of ``nb`` (parsed, validated, cleaned) in a fresh sandbox; outputs go into ``nb``.
 
     Outputs the submission carried are dropped first: a cell the kernel never reached
     shows nothing rather than what the student wrote into the file. With ``spare`` (a
     batch), the kernel is the one started ahead for this process, and the next student's
     is started while this one runs (:func:`~.kernel.start_spare`): never the same sandbox twice.
+    With ``forked`` the kernels are forked from this process's zygote (:mod:`.zygote`).
     """
     result = RunResult()
     for cell in nb.cells:
@@ -119,10 +121,12 @@ def run_notebook(nb, variables, kind: str, limits: Limits, files: dict, python: 
             cell.outputs, cell.execution_count = [], None
     reader = f"_kg_{secrets.token_hex(8)}"
     checkpoint = f"{reader}({list(variables)!r})"
-    kernel = take_kernel(kind, limits, files, python) if spare else Kernel(kind, limits, files, python).__enter__()
+    kernel = (take_kernel(kind, limits, files, python, forked) if spare
+              else Kernel(kind, limits, files, python, forked).__enter__())
+    result.forked = kernel.holder is not None
     try:
         if spare:
-            start_spare(kind, limits, files, python)  # the next student's, while this one's cells run
+            start_spare(kind, limits, files, python, forked)  # the next student's, while this one's cells run
         _run_cells(nb, kernel, reader, checkpoint, limits, result)
     finally:
         kernel.__exit__(None, None, None)
