@@ -35,7 +35,7 @@ from ..files import atomic_write
 from ..problems.figures.mpl import render as render_figure
 from ..problems.model import Kind
 from ..problems.spec import Spec, quiz_instance
-from ..render.answers import shown, tolerance_words
+from ..render.answers import cloze_help, shown
 from ..render.html import escape, inline_html, markdown_html, steps_html
 
 MAX_VARIANTS = 500
@@ -120,17 +120,6 @@ def _blank(part, slot, weight: int) -> str:
             f'display:inline-table;vertical-align:middle"><tbody>{rows}</tbody></table>')
 
 
-def _help(slot) -> str:
-    if slot.kind == Kind.CHOICE:
-        return "Choose the number of your answer."
-    if slot.kind == Kind.COUNT:
-        return "A whole number."
-    rule = f"graded {tolerance_words(slot.tolerance)}"
-    if slot.kind.is_number:
-        return f"A decimal number, {rule}."
-    return f"Decimal numbers, each entry {rule} and marked on its own."
-
-
 def question_html(inst, weights) -> str:
     """The Cloze question text of one variant (HTML with the blanks), from its student view."""
     view = inst.student_view()
@@ -143,7 +132,7 @@ def question_html(inst, weights) -> str:
         text = f"<p>{inline_html(slot.prompt, moodle_math)} ({slot.points:g} pt)</p>"
         if slot.choices:
             text += "<ol>" + "".join(f'<li value="{c.number}">{inline_html(c.text, moodle_math)}</li>' for c in slot.choices) + "</ol>"
-        text += f"<div>{_blank(part, slot, w)}</div><p><small>{escape(_help(slot))}</small></p>"
+        text += f"<div>{_blank(part, slot, w)}</div><p><small>{escape(cloze_help(slot))}</small></p>"
         out.append(text)
     return "\n".join(out)
 

@@ -5,7 +5,8 @@
 - :func:`python_literal`: a numpy literal for notebooks (``np.array([[0.1], [0.2]])``);
 - :func:`answer_latex`: the key in LaTeX (a ``bmatrix``, a number, or a choice's number and text);
 - :func:`symbol`: a part's name as a math symbol (``J_s`` → ``J_{s}``);
-- :func:`shape_help` (online forms) and :func:`shape_words` (notebooks, paper): what to give.
+- :func:`shape_help` (online forms), :func:`cloze_help` (Moodle's Cloze blanks) and :func:`shape_words`
+  (notebooks, paper): what to give.
 
 numpy only (the PrairieLearn runtime ships this module).
 """
@@ -167,3 +168,22 @@ def shape_help(slot) -> str:
     if slot.columns == 1:
         return f"A column vector ({slot.rows}×1), typed [[a], [b], ...] or [a; b; ...]. {rule}"
     return f"A {slot.rows}×{slot.columns} matrix, typed [[a, b, ...], [c, d, ...], ...] or [a b ...; c d ...; ...]. {rule}"
+
+
+def cloze_help(slot) -> str:
+    """The typing rule of a Moodle Cloze blank (decimals only, each entry marked on its own), with its tolerance.
+
+    Examples
+    --------
+    >>> from kinegrade.problems.model import Kind, Slot, Tolerance
+    >>> cloze_help(Slot("J_s", "?", Kind.JACOBIAN, 6, 3, 2.0, Tolerance("relabs", 1e-2, 5e-3)))
+    'Decimal numbers, each entry graded within 1% or ±0.005 and marked on its own.'
+    """
+    if slot.kind == Kind.CHOICE:
+        return "Choose the number of your answer."
+    if slot.kind == Kind.COUNT:
+        return "A whole number."
+    rule = f"graded {tolerance_words(slot.tolerance)}"
+    if slot.kind.is_number:
+        return f"A decimal number, {rule}."
+    return f"Decimal numbers, each entry {rule} and marked on its own."
