@@ -213,15 +213,17 @@ class Kernel:
         if z is None:
             return False
         r, w = _high_pipe()
+        holder = None
         try:
             cmd = sandbox_command(self.kind, self.python, runtime=self.runtime, home=home, uid=self.uid, limits=self.limits,
                                   files=host_files, seccomp=seccomp, cgroup_procs=self.cgroup.procs if self.cgroup else (),
                                   holder_info_fd=w)
-            self.holder = subprocess.Popen(cmd, pass_fds=(w,), stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-                                           stderr=subprocess.DEVNULL, cwd="/", env={"PATH": "/usr/local/bin:/usr/bin:/bin"})
+            holder = self.holder = subprocess.Popen(cmd, pass_fds=(w,), stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                                    stderr=subprocess.DEVNULL, cwd="/",
+                                                    env={"PATH": "/usr/local/bin:/usr/bin:/bin"})
             os.close(w)
             w = None
-            ready_r = self.holder.stdout.fileno()
+            ready_r = holder.stdout.fileno()
             # bubblewrap reports the namespaces as soon as it made them, before it builds the file system in them:
             # the kernel may join only once the holder runs, in the finished sandbox.
             info = json.loads(_read_until(r, b"}", 30).decode())
@@ -250,8 +252,8 @@ class Kernel:
             return False
         finally:
             os.close(r)
-            if self.holder is not None and self.holder.stdout is not None:
-                self.holder.stdout.close()  # it said ready; nothing else comes on it
+            if holder is not None:
+                holder.stdout.close()  # it said ready (or failed); nothing else comes on it
         os.chown(self.runtime, 0, 0)
         os.chmod(self.runtime, 0o711)
         os.chown(km.connection_file, 0, 0)
