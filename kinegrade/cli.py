@@ -468,7 +468,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--roster", required=True, metavar="ROSTER.csv")
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--match", default="email", choices=("email", "sid", "id", "name"),
-                   help="the Gradescope user field that holds the roster's student id")
+                   help="the Gradescope user field that holds the roster's student id (not name: students can edit it)")
     p.add_argument("--visibility", default="visible", choices=("visible", "hidden", "after_due_date", "after_published"),
                    help="when students see their score and per-part feedback")
     p.add_argument("--timeout", type=float, default=180.0, help="seconds per notebook")
