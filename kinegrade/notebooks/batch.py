@@ -31,7 +31,7 @@ from ..grader import grade_instance
 from ..problems.model import Instance
 from .answers import decode
 from .feedback import feedback, safe_feedback
-from .gradebook import write_gradebook
+from .gradebook import key_points, write_gradebook
 from .lms import LMS, lms_csv
 from .run import RunResult, run_notebook
 from .sandbox import WEAK, Limits, describe_sandbox, detect_sandbox, kernel_python
@@ -67,6 +67,11 @@ def load_key(key_dir) -> dict:
     if not path.is_file():
         raise ValueError(f"--key: no key.json in {str(key_dir)!r} (written by `kinegrade notebooks assign`)")
     return read_json("--key", path)
+
+
+def key_fingerprints(key: dict) -> dict:
+    """Each student's workbook fingerprint (who a submitted workbook was made for), from the key record."""
+    return {s: e.get("fingerprint") for s, e in key["students"].items() if e.get("fingerprint")}
 
 
 def key_digest(key_dir) -> str:
@@ -228,13 +233,13 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
     atomic_write(results_path, "".join(json.dumps(r, sort_keys=True) + "\n" for r in done.values()))
     todo = [s for s in roster if s in matches and s not in done]
     rows = dict(done)
-    max_points = float(sum(p["points"] for p in key["problems"]))
+    max_points = key_points(key)
     for sid in roster:
         if sid not in matches and sid not in done:
             rows[sid] = {"student": sid, "status": MISSING, "notes": [], "parts": {}, "total": 0.0,
                          "max": max_points, "sandbox": kind, "key": digest}
             _append(results_path, rows[sid])
-    fingerprints = {s: e.get("fingerprint") for s, e in key["students"].items() if e.get("fingerprint")}
+    fingerprints = key_fingerprints(key)
     jobs = jobs or os.cpu_count() or 1
     # A zygote and kernels started ahead pay for themselves from about three notebooks per worker.
     warm = len(todo) >= 3 * jobs

@@ -23,6 +23,11 @@ from .untrusted import clean_text, terminal_safe
 MISSING = "missing submission"
 
 
+def key_points(key: dict) -> float:
+    """The assignment's total points, from its key record."""
+    return float(sum(p["points"] for p in key["problems"]))
+
+
 def _variables(key) -> list:
     return [v for v, _, _ in key["students"][key["roster"][0]]["variables"]] if key["roster"] else []
 
@@ -82,7 +87,7 @@ def report_html(key, rows, variables, kind, strangers, weak_allowed=False) -> st
     roster = key["roster"]
     graded = [rows[s] for s in roster if s in rows and rows[s]["status"] != MISSING]
     missing = [s for s in roster if s not in rows or rows[s]["status"] == MISSING]
-    top = float(sum(p["points"] for p in key["problems"])) or 1.0
+    top = key_points(key) or 1.0
     fig = Figure(figsize=(6, 3), dpi=100, layout="constrained")
     ax = fig.add_subplot()
     ax.hist([r["total"] for r in graded], bins=10, range=(0, top), color="#1f77b4", edgecolor="white")

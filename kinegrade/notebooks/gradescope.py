@@ -231,7 +231,8 @@ def _zero(reason: str, visibility: str, max_points: float) -> dict:
 
 def run(root) -> int:
     """Grade the submission laid out under ``root`` as Gradescope lays it out; 0 when results.json was written."""
-    from .batch import GRADER_ERROR, Job, grade_submission, key_digest, load_key, weak_sandbox_error
+    from .batch import GRADER_ERROR, Job, grade_submission, key_digest, key_fingerprints, load_key, weak_sandbox_error
+    from .gradebook import key_points
     from .sandbox import WEAK, Limits, detect_sandbox, kernel_python
 
     started = time.monotonic()
@@ -240,7 +241,7 @@ def run(root) -> int:
     config = json.loads((source / "config.json").read_text(encoding="utf-8"))
     visibility = config.get("visibility", "visible")
     key = load_key(source / "key")
-    max_points = float(sum(p["points"] for p in key["problems"]))
+    max_points = key_points(key)
     kind = detect_sandbox(kernel_python())
     if kind in WEAK and not config.get("allow_weak_sandbox"):
         print(f"kinegrade: not graded: {weak_sandbox_error(kind)} (rebuild the zip with --allow-weak-sandbox to accept it)")
@@ -258,11 +259,10 @@ def run(root) -> int:
         atomic_write(results, json.dumps(_zero(message.capitalize(), visibility, max_points), indent=2) + "\n")
         return 0
     entry = key["students"][sid]
-    fingerprints = {s: e.get("fingerprint") for s, e in key["students"].items() if e.get("fingerprint")}
     job = Job(str(path), sid, entry, Limits(cell_timeout=float(config.get("cell_timeout", 30.0)),
                                             total_timeout=float(config.get("timeout", 180.0))),
               kind, {"ikin_api.py": (source / "key" / "ikin_api.py").read_bytes()}, key_digest(source / "key"),
-              fingerprints, None, key.get("title", ""), None)
+              key_fingerprints(key), None, key.get("title", ""), None)
     row = grade_submission(job)
     if str(row["status"]).startswith(GRADER_ERROR):
         print(f"kinegrade: not graded: {row['status']}")

@@ -24,7 +24,7 @@ from __future__ import annotations
 import csv
 import io
 
-from .gradebook import MISSING
+from .gradebook import MISSING, key_points
 
 LMS = ("canvas", "moodle")
 CANVAS_COLUMNS = ("Student", "ID", "SIS User ID", "SIS Login ID", "Section")
@@ -68,7 +68,7 @@ def canvas_csv(key: dict, rows: dict) -> tuple:
         notes.append("canvas: the roster has no ID, SIS User ID or SIS Login ID column; the student ids are written "
                      "as SIS Login ID (export the Canvas gradebook and add a student column to match by Canvas's ids)")
     grade_col = next((c for c in fields if c.startswith(f"{title} (") and c.endswith(")")), title)
-    top = float(sum(p["points"] for p in key["problems"]))
+    top = key_points(key)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\r\n")
     w.writerow([*CANVAS_COLUMNS, grade_col])
