@@ -178,12 +178,10 @@ class Kernel:
         self.ctx = _context(self.limits)
         if self.forked and self._start_forked(cls, home, host_files, seccomp):
             return
-        km = cls(kernel_name="python3", transport="ipc", ip=os.path.join(self.runtime, "k"), context=self.ctx,
-                 connection_file=os.path.join(self.runtime, "kernel.json"))
+        km = self._manager(cls)
         km.sandbox_cmd = sandbox_command(self.kind, self.python, runtime=self.runtime, home=home, uid=self.uid,
                                          limits=self.limits, files=host_files, seccomp=seccomp,
                                          cgroup_procs=self.cgroup.procs if self.cgroup else ())
-        km.sandbox_uid = self.uid if self.kind != "local" else -1
         km.kernel_spec.interrupt_mode = "message"
         km.kernel_spec.argv = ["-f", "{connection_file}"]
         km.kernel_spec.env = {}
@@ -194,12 +192,22 @@ class Kernel:
         self.kc.start_channels()
         self.kc.wait_for_ready(timeout=max(30.0, self.limits.cell_timeout))
         if self.kind != "local":
-            # From here on the kernel can create nothing in the runtime folder (which is on the host's disk).
-            os.chown(self.runtime, 0, 0)
-            os.chmod(self.runtime, 0o711)
-            os.chown(km.connection_file, 0, 0)
-            os.chmod(km.connection_file, 0o600)
+            self._lock_runtime()
         self.started = time.monotonic()
+
+    def _manager(self, cls):
+        """This kernel's KernelManager: IPC sockets and the connection file in its runtime folder, owned by its uid."""
+        km = cls(kernel_name="python3", transport="ipc", ip=os.path.join(self.runtime, "k"), context=self.ctx,
+                 connection_file=os.path.join(self.runtime, "kernel.json"))
+        km.sandbox_uid = self.uid if self.kind != "local" else -1
+        return km
+
+    def _lock_runtime(self):
+        """Once the kernel is up: it can create nothing more in the runtime folder (which is on the host's disk)."""
+        os.chown(self.runtime, 0, 0)
+        os.chmod(self.runtime, 0o711)
+        os.chown(self.km.connection_file, 0, 0)
+        os.chmod(self.km.connection_file, 0o600)
 
     def _start_forked(self, cls, home, host_files, seccomp) -> bool:
         """Start the kernel from the zygote in a holder sandbox; False (nothing left running) if that cannot be done."""
@@ -230,9 +238,7 @@ class Kernel:
             if _read_until(ready_r, b"ready", 30).strip() != b"ready":
                 raise RuntimeError("the sandbox did not start")
             namespaces = {ns: int(info[f"{ns}-namespace"]) for ns in ("net", "ipc", "uts", "pid", "mnt")}
-            km = cls(kernel_name="python3", transport="ipc", ip=os.path.join(self.runtime, "k"), context=self.ctx,
-                     connection_file=os.path.join(self.runtime, "kernel.json"))
-            km.sandbox_uid = self.uid
+            km = self._manager(cls)
             km.write_connection_file()
             self.zygote, self.km = z, km
             self.rid = z.spawn(holder=int(info["child-pid"]), namespaces=namespaces, uid=self.uid, home=HOME,
@@ -254,10 +260,7 @@ class Kernel:
             os.close(r)
             if holder is not None:
                 holder.stdout.close()  # it said ready (or failed); nothing else comes on it
-        os.chown(self.runtime, 0, 0)
-        os.chmod(self.runtime, 0o711)
-        os.chown(km.connection_file, 0, 0)
-        os.chmod(km.connection_file, 0o600)
+        self._lock_runtime()
         self.started = time.monotonic()
         return True
 
