@@ -16,10 +16,9 @@ from .documents.exam import write_exam
 from .documents.handout import write_handouts
 from .documents.keys import SAMPLE, write_keys
 from .documents.problemset import write_problem_set
-from .files import atomic_write
 from .moodle.export import write_moodle
 from .notebooks.assign import assign
-from .notebooks.gradescope import autograder_zip, gradescope_config
+from .notebooks.gradescope import gradescope_config, write_autograder
 from .prairielearn.export import export_course
 from .problems.spec import example_spec_path, instances_for, load_spec
 
@@ -34,7 +33,7 @@ def write_demo(out, progress=False) -> dict:
     course = export_course(spec, out / "prairielearn")
     notebooks = assign(load_spec(example_spec_path("jacobians")), SAMPLE_ROSTER, out / "notebooks", force=True,
                        allow_example_secret=True, progress=progress)  # sample data: the example secret is the point
-    atomic_write(out / "notebooks" / "autograder.zip", autograder_zip(notebooks["key"], gradescope_config()), mode=0o600)
+    autograder = write_autograder(notebooks["key"], out / "notebooks" / "autograder.zip", gradescope_config())
     moodle = write_moodle(spec, 2, out / "moodle" / "quiz.xml")
     exam = write_exam(spec, 2, out / "exam", progress=progress)
     handouts = write_handouts(spec, [SAMPLE], out / "handouts", progress=progress)
@@ -42,7 +41,7 @@ def write_demo(out, progress=False) -> dict:
     return {"problem set": md, "instances": out / "problems" / "all.json",
             "PrairieLearn course": f"{course.course} ({len(course.questions)} questions; `kinegrade pl-test` runs them)",
             "notebooks": f"{notebooks['students'].parent} ({len(SAMPLE_ROSTER)} students; `kinegrade notebooks grade` grades them)",
-            "Gradescope autograder": out / "notebooks" / "autograder.zip",
+            "Gradescope autograder": autograder,
             "Moodle question bank": f"{moodle.out} ({moodle.questions} Cloze questions in {moodle.categories} categories; "
                                     f"{len(moodle.skipped)} IK types left out)",
             "exam": f"{exam['out']} (2 versions; {'PDFs built' if exam['pdf'] else exam['message']})",

@@ -89,7 +89,7 @@ def vendored_files() -> dict:
                                  and not (rel_dir == Path(".") and d in skip))
             for name in sorted(filenames):
                 if not name.endswith((".pyc", ".pyo")) and not name.startswith("."):
-                    out[f"vendor/{dest}/{(rel_dir / name).as_posix()}".replace("/./", "/")] = (Path(dirpath) / name).read_bytes()
+                    out[f"vendor/{dest}/{(rel_dir / name).as_posix()}"] = (Path(dirpath) / name).read_bytes()
 
     add(Path(kinegrade.__file__).resolve().parent, "kinegrade", skip=FLOORS)
     for floor in FLOORS:
@@ -141,15 +141,20 @@ def gradescope_config(match: str = "email", allow_weak_sandbox: bool = False, ti
             "cell_timeout": float(cell_timeout), "visibility": visibility}
 
 
+def write_autograder(key_dir, path, config: dict) -> Path:
+    """``autograder.zip`` for the key in ``key_dir``, written to ``path`` (mode 0600: it holds the key)."""
+    path = Path(path)
+    atomic_write(path, autograder_zip(key_dir, config), mode=0o600)
+    return path
+
+
 def write_gradescope(spec, roster, out_dir, config: dict, execute_solutions=True, force=False, progress=False,
                      jobs: int = 1) -> dict:
     """Assign the notebooks under ``out_dir`` and write ``out_dir/autograder.zip``; returns the paths."""
     from .assign import assign
 
     paths = assign(spec, roster, out_dir, execute_solutions=execute_solutions, force=force, progress=progress, jobs=jobs)
-    zpath = Path(out_dir) / "autograder.zip"
-    atomic_write(zpath, autograder_zip(paths["key"], config), mode=0o600)  # it holds the key
-    paths["autograder"] = zpath
+    paths["autograder"] = write_autograder(paths["key"], Path(out_dir) / "autograder.zip", config)
     return paths
 
 
