@@ -270,6 +270,54 @@ def test_dask_local_cluster_takes_the_same_path(graded, tmp_path):
     assert rows["right"]["total"] == 6 and rows["tamper"]["total"] == 4
 
 
+def test_workbook_cells_are_nbformats_own_cells(monkeypatch):
+    """The workbook's unvalidated cell builders make what nbformat's make (bar the random id), and the
+    workbook is still validated as a whole."""
+    from nbformat import v4
+
+    from kinegrade.notebooks import assign as assign_module
+
+    for ours, theirs in ((assign_module.new_code_cell, v4.new_code_cell), (assign_module.new_markdown_cell, v4.new_markdown_cell)):
+        cell, reference = ours("x = 1\ny = [2]"), theirs("x = 1\ny = [2]")
+        del reference["id"]
+        assert cell == reference and type(cell) is type(reference)
+    spec = spec_from_dict({"title": "Cells", "secret": "cells-secret-1", "problems": [{"type": "twist-from-rates"}]})
+    from kinegrade.problems.spec import instances_for
+
+    monkeypatch.setattr(assign_module, "new_code_cell", lambda source: nbformat.from_dict(v4.new_code_cell(source) | {"outputs": "none"}))
+    with pytest.raises(nbformat.ValidationError):
+        assign_module.student_notebook(spec, "ann", instances_for(spec, "ann"))
+
+
+def test_trusted_run_is_one_request_with_each_cells_outputs_and_no_leftovers():
+    """A solution runs in one request in the reused kernel; the last student's names are gone; a cell
+    that prints gets its own outputs (the per-cell run); a failing solution is reported."""
+    from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+
+    from kinegrade.notebooks.assign import _execute_trusted
+    from kinegrade.notebooks.kernel import Kernel
+    from kinegrade.notebooks.sandbox import Limits
+
+    def notebook(*sources):
+        return new_notebook(cells=[new_markdown_cell("text")] + [new_code_cell(s) for s in sources])
+
+    with Kernel("local", Limits(cell_timeout=60, total_timeout=300), {}) as kernel:
+        requests = []
+        execute = kernel.execute
+        kernel.execute = lambda code, **kw: requests.append(code) or execute(code, **kw)
+        first = _execute_trusted(notebook("import math", "leftover = math.pi", "x = 2 * leftover"), kernel)
+        assert len(requests) == 1 and [c.outputs for c in first.cells[1:]] == [[], [], []]
+        shown = _execute_trusted(notebook("y = 3", "print('seen', y)", "y", "z = y"), kernel)
+        assert [len(c.outputs) for c in shown.cells[1:]] == [0, 1, 1, 0]  # each output with its own cell
+        assert shown.cells[2].outputs[0]["text"] == "seen 3\n" and shown.cells[3].outputs[0]["data"]["text/plain"] == "3"
+        requests.clear()
+        with pytest.raises(RuntimeError, match="NameError"):
+            _execute_trusted(notebook("w = leftover"), kernel)  # the first student's names did not survive
+        assert len(requests) == 3  # the one request, then the slow way: reset and the cell
+        with pytest.raises(RuntimeError, match="ZeroDivisionError"):
+            _execute_trusted(notebook("v = 1", "v / 0", "never = 1"), kernel)
+
+
 def test_roster_and_cli_errors(tmp_path, capsys):
     (tmp_path / "r.csv").write_text("student\nada\n../etc\n")
     with pytest.raises(ValueError, match="not a safe file name"):

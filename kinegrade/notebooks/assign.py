@@ -23,7 +23,8 @@ from importlib.resources import files
 from pathlib import Path
 
 import nbformat
-from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+from nbformat import NotebookNode
+from nbformat.v4 import new_notebook
 
 from ..files import atomic_write, validate_ids
 from ..problems.figures.mpl import render as render_figure
@@ -52,6 +53,20 @@ def _figure_png(figure_json: str) -> str:
 def ikin_api() -> bytes:
     """The ``ikin_api.py`` beside every workbook (IKinBody/IKinSpace with Modern Robotics' semantics)."""
     return files("kinegrade.templates").joinpath("notebooks", "ikin_api.py").read_bytes()
+
+
+def new_code_cell(source: str) -> NotebookNode:
+    """A code cell, as ``nbformat.v4.new_code_cell`` makes it but not validated on its own.
+
+    nbformat checks each new cell against its schema with jsonschema, which took most of the
+    time of building a workbook; :func:`workbook` validates the whole notebook once instead.
+    """
+    return NotebookNode(cell_type="code", metadata=NotebookNode(), execution_count=None, source=source, outputs=[])
+
+
+def new_markdown_cell(source: str) -> NotebookNode:
+    """A Markdown cell (see :func:`new_code_cell`)."""
+    return NotebookNode(cell_type="markdown", source=source, metadata=NotebookNode())
 
 
 def _choices_md(slot) -> str:
@@ -120,12 +135,23 @@ def fingerprint(assignment: str, student: str, instances) -> str:
     >>> len(fingerprint("hw3", "ada", []))
     20
     """
-    body = json.dumps([assignment, student, [i.to_dict() for i in instances]], sort_keys=True, allow_nan=False)
+    return _fingerprint(assignment, student, [i.to_dict() for i in instances])
+
+
+def _fingerprint(assignment: str, student: str, instance_dicts) -> str:
+    body = json.dumps([assignment, student, instance_dicts], sort_keys=True, allow_nan=False)
     return hashlib.sha256(body.encode()).hexdigest()[:20]
 
 
-def key_record(spec: Spec, students, instances_by_student, roster_rows=None) -> dict:
-    """What the grader needs, per student: the instances, the variable of each part, the fingerprint.
+def key_entry(spec: Spec, student: str, instances) -> dict:
+    """One student's entry in the key: their instances, the fingerprint of their workbook, each part's variable."""
+    dicts = [i.to_dict() for i in instances]
+    return {"instances": dicts, "fingerprint": _fingerprint(spec.slug, student, dicts),
+            "variables": [[variable(k, p.name), k, p.name] for k, i in enumerate(instances) for p in i.parts]}
+
+
+def key_record(spec: Spec, students, entries, roster_rows=None) -> dict:
+    """What the grader needs: each student's :func:`key_entry` (``entries``, by id), the roster, the problems.
 
     The roster's other columns (name, e-mail, ...) are kept for the gradebook.
     """
@@ -135,10 +161,7 @@ def key_record(spec: Spec, students, instances_by_student, roster_rows=None) -> 
         fields += [c for c in r if c not in fields and c != "student"]
     return {"assignment": spec.slug, "title": spec.title, "roster": list(students), "roster_fields": fields,
             "roster_columns": {sid: {c: rows.get(sid, {}).get(c, "") for c in fields} for sid in students},
-            "students": {
-                sid: {"instances": [i.to_dict() for i in insts], "fingerprint": fingerprint(spec.slug, sid, insts),
-                      "variables": [[variable(k, p.name), k, p.name] for k, i in enumerate(insts) for p in i.parts]}
-                for sid, insts in instances_by_student.items()},
+            "students": {sid: entries[sid] for sid in students},
             "problems": [{"id": p.id, "type": p.type, "title": p.title, "points": p.points} for p in spec.problems]}
 
 
@@ -211,35 +234,39 @@ def assign(spec: Spec, roster, out_dir, execute_solutions=True, force=False, all
                             "its title changed), so every student keeps their variant")
         messages.append(f"replaced the key in {keydir} (--force)")
     ikin = ikin_api()
-    by_student = {}
     for d, mode in (("students", 0o755), ("solutions", 0o700)):
         (out / d).mkdir(parents=True, exist_ok=True)
         os.chmod(out / d, mode)
     keydir.mkdir(parents=True, exist_ok=True)
     os.chmod(keydir, 0o700)
-    written = _write_workbooks(spec, students, out, execute_solutions, ikin, jobs, progress)
-    by_student = {sid: instances_for(spec, sid) for sid in students}
+    entries = _write_workbooks(spec, students, out, execute_solutions, ikin, jobs, progress)
     atomic_write(out / "students" / "ikin_api.py", ikin)
     atomic_write(out / "solutions" / "ikin_api.py", ikin, mode=0o600)
-    atomic_write(keydir / "key.json", json.dumps(key_record(spec, students, by_student, roster_rows), sort_keys=True,
+    atomic_write(keydir / "key.json", json.dumps(key_record(spec, students, entries, roster_rows), sort_keys=True,
                                                  allow_nan=False) + "\n", mode=0o600)
     atomic_write(keydir / "ikin_api.py", ikin, mode=0o600)
     return {"students": out / "students", "solutions": out / "solutions", "key": keydir, "messages": messages,
-            "written": written}
+            "written": len(entries)}
 
 
-def _write_one(spec: Spec, sid: str, out: Path, kernel):
+def _write_one(spec: Spec, sid: str, out: Path, kernel) -> dict:
+    """Write a student's workbook and solution; return their key entry."""
     instances = instances_for(spec, sid)
-    fp = fingerprint(spec.slug, sid, instances)
+    entry = key_entry(spec, sid, instances)
+    fp = entry["fingerprint"]
     atomic_write(out / "students" / f"{sid}.ipynb", nbformat.writes(student_notebook(spec, sid, instances, fp)))
     sol = solution_notebook(spec, sid, instances, fp)
     if kernel is not None:
         sol = _execute_trusted(sol, kernel)
     atomic_write(out / "solutions" / f"{sid}.ipynb", nbformat.writes(sol), mode=0o600)
+    return entry
 
 
-def _write_chunk(spec: Spec, sids, out: Path, execute: bool, ikin: bytes, done=None) -> int:
-    """Workbooks and executed solutions of ``sids``: one kernel for all of them, its namespace reset between students."""
+def _write_chunk(spec: Spec, sids, out: Path, execute: bool, ikin: bytes, done=None) -> dict:
+    """Workbooks and executed solutions of ``sids``: one kernel for all of them, its namespace reset between students.
+
+    Returns each student's key entry, by id (so the key is not computed again in the parent).
+    """
     from contextlib import nullcontext
 
     from .kernel import Kernel
@@ -247,13 +274,14 @@ def _write_chunk(spec: Spec, sids, out: Path, execute: bool, ikin: bytes, done=N
 
     context = Kernel("local", Limits(cell_timeout=120, total_timeout=600 + 60 * len(sids)), {"ikin_api.py": ikin}) \
         if execute else nullcontext()
+    entries = {}
     with context as kernel:
         for sid in sids:
-            _write_one(spec, sid, out, kernel)
+            entries[sid] = _write_one(spec, sid, out, kernel)
             if done is not None:
                 with done.get_lock():
                     done.value += 1
-    return len(sids)
+    return entries
 
 
 _SHARED = {}
@@ -288,8 +316,11 @@ class _Counter:
         return nullcontext()
 
 
-def _write_workbooks(spec, students, out, execute, ikin, jobs, progress) -> int:
-    """Every student's workbook and solution, in ``jobs`` processes (forked: they share the imports)."""
+def _write_workbooks(spec, students, out, execute, ikin, jobs, progress) -> dict:
+    """Every student's workbook and solution, in ``jobs`` processes (forked: they share the imports).
+
+    Returns every student's key entry, by id.
+    """
     import multiprocessing
     import time
 
@@ -298,7 +329,7 @@ def _write_workbooks(spec, students, out, execute, ikin, jobs, progress) -> int:
                             file=sys.stderr, flush=True)) if progress else (lambda n: None)
     if jobs == 1:
         done = _Counter(show)
-        _write_chunk(spec, students, out, execute, ikin, done)
+        entries = _write_chunk(spec, students, out, execute, ikin, done)
     else:
         ctx = multiprocessing.get_context("fork")  # the workers share the parent's imports and the spec
         done = ctx.Value("i", 0)
@@ -308,20 +339,44 @@ def _write_workbooks(spec, students, out, execute, ikin, jobs, progress) -> int:
             while not all(r.ready() for r in results):
                 show(done.value)
                 time.sleep(0.2)
+            entries = {}
             for r in results:
-                r.get()  # re-raises a worker's error here
+                entries.update(r.get())  # re-raises a worker's error here
     show(done.value)
     if progress:
         print(file=sys.stderr)
-    return done.value
+    return entries
+
+
+#: One request runs a whole solution: the namespace emptied of what the last student's solution defined,
+#: then each cell as the kernel runs a cell (IPython's run_cell: magics, display hook, history), the
+#: request failing at the first cell that fails. The runner deletes its own name with the rest, before the first cell.
+_RUN_SOLUTION = """def _kg_run_solution(cells):
+    shell = get_ipython()
+    for name in [n for n in shell.user_ns if n not in shell.user_ns_hidden]:
+        del shell.user_ns[name]
+    for source in cells:
+        if not shell.run_cell(source, store_history=True).success:
+            raise RuntimeError("a solution cell failed")
+_kg_run_solution({cells!r})"""
 
 
 def _execute_trusted(nb, kernel):
-    """Run a solution notebook (our own code) in a warm local kernel, its namespace reset first."""
+    """Run a solution notebook (our own code) in a warm local kernel, the last student's names gone first.
+
+    The cells go in one request (a round trip per cell cost four times the cells themselves). A
+    solution runs silently, so that request's outputs are every cell's: none. If it printed,
+    displayed or failed, the notebook is run again the slow way, one request per cell after a
+    full ``%reset``, so each cell gets its own outputs and a failure is reported as before.
+    """
+    cells = [cell for cell in nb.cells if cell.cell_type == "code"]
+    run = kernel.execute(_RUN_SOLUTION.format(cells=[cell.source for cell in cells]))
+    if run.status == "ok" and not run.outputs:
+        for cell in cells:
+            cell.outputs = []
+        return nb
     kernel.execute("get_ipython().run_line_magic('reset', '-f')", collect=False)
-    for cell in nb.cells:
-        if cell.cell_type != "code":
-            continue
+    for cell in cells:
         run = kernel.execute(cell.source)
         cell.outputs = run.outputs
         if run.status != "ok":
