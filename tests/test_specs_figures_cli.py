@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from kinegrade import problems
 from kinegrade.cli import main
@@ -118,6 +119,71 @@ def test_figures_are_one_scene_drawn_by_two_back_ends_deterministically():
             assert "J1" in text and "random" not in text.lower() and "seed" not in text.lower()
     with pytest.raises(ValueError, match="fmt"):
         render(Figure(named_robot("ur5").to_dict()), "gif")
+
+
+def test_a_reused_canvas_draws_the_bytes_of_a_fresh_figure():
+    """mpl.render reuses one figure per size; a picture drawn after others equals it drawn first."""
+    from kinegrade.problems.figures import mpl
+
+    names = sorted(NAMED)
+    figures = [Figure(named_robot(name).to_dict()) for name in (names[0], names[-1])]
+    figures += [i.figure for i in (problems.generate("static-torques", 4), problems.generate("singularities", 5))]
+    for fmt, some in (("png", figures), ("svg", figures), ("pdf", figures[-2:])):  # a PDF takes half a second
+        fresh = []
+        for fig in some:
+            mpl._CANVASES.__dict__.get("by_size", {}).clear()
+            fresh.append(render(fig, fmt))
+        again = [render(fig, fmt) for fig in reversed(some)][::-1]  # each after a different picture
+        assert again == fresh, fmt
+        assert len(mpl._CANVASES.by_size) == 1
+
+
+def _place_by_the_definition(labels, obstacles, width, height):
+    """Label placement as its docstring defines it, box by box (the independent route for _place)."""
+    from kinegrade.problems.figures import Label, _text_box
+
+    def overlap(a, b):
+        w, h = min(a[2], b[2]) - max(a[0], b[0]), min(a[3], b[3]) - max(a[1], b[1])
+        return w * h if w > 0 and h > 0 else 0.0
+
+    placed, boxes = [], list(obstacles)
+    for anchor, text, colour, sub, bold, size in labels:
+        best = None
+        for dx, dy in ((8, -8), (8, 16), (-8, -8), (-8, 16), (12, 5), (-12, 5), (0, -14), (0, 22),
+                       (18, -18), (-18, -18), (18, 26), (-18, 26)):
+            x0, _, x1, _ = _text_box(Label((0, 0), text, colour, size, sub, bold))
+            x = anchor[0] - (x1 - x0) / 2 if dx == 0 else anchor[0] + dx - (0 if dx > 0 else x1 - x0)
+            lab = Label((x, anchor[1] + dy), text, colour, size, sub, bold)
+            box = _text_box(lab)
+            outside = max(0.0, -box[0]) + max(0.0, box[2] - width) + max(0.0, -box[1]) + max(0.0, box[3] - height)
+            cost = 0.0
+            for b in boxes:
+                cost += overlap(box, b)
+            cost += 50.0 * outside
+            if best is None or cost < best[0] - 1e-9:
+                best = (cost, lab, box)
+            if cost == 0:
+                break
+        placed.append(best[1])
+        boxes.append(best[2])
+    return placed
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_label_placement_is_its_definition(seed):
+    from kinegrade.problems.figures import _place
+
+    rng = np.random.default_rng(seed)
+    W, H = 560, 420
+    labels = [((float(rng.uniform(-20, W + 20)), float(rng.uniform(-20, H + 20))), str(rng.choice(["J1", "x", "J2,J3", "F"])),
+               "#000000", str(rng.choice(["", "s", "b", "3"])), bool(rng.integers(2)), float(rng.choice([12, 14])))
+              for _ in range(rng.integers(1, 14))]
+    centres = rng.uniform(0, [W, H], size=(rng.integers(0, 120), 2))
+    if rng.integers(2):  # the drawing's samples pile up on lines, so labels must dodge crowds
+        centres = np.round(centres / 40) * 40
+    obstacles = [(x - 3, y - 3, x + 3, y + 3) for x, y in centres]
+    assert _place(labels, obstacles, W, H) == _place_by_the_definition(labels, obstacles, W, H)
 
 
 def test_figures_of_a_configuration_show_it():

@@ -147,34 +147,48 @@ def _text_box(label: Label):
     return (x, y - 0.8 * label.size, x + w, y + 0.25 * label.size)
 
 
-def _overlap(a, b) -> float:
-    w = min(a[2], b[2]) - max(a[0], b[0])
-    h = min(a[3], b[3]) - max(a[1], b[1])
-    return w * h if w > 0 and h > 0 else 0.0
+#: Where a label may sit around its anchor, in the order they are tried (canvas pixels, y down).
+_OFFSETS = ((8, -8), (8, 16), (-8, -8), (-8, 16), (12, 5), (-12, 5), (0, -14), (0, 22),
+            (18, -18), (-18, -18), (18, 26), (-18, 26))
+
+
+def _overlaps(candidates, boxes):
+    """Overlap areas, shape (len(candidates), len(boxes)), of boxes given as rows (x0, y0, x1, y1)."""
+    c, b = candidates[:, None, :], boxes[None, :, :]
+    w = np.minimum(c[..., 2], b[..., 2]) - np.maximum(c[..., 0], b[..., 0])
+    h = np.minimum(c[..., 3], b[..., 3]) - np.maximum(c[..., 1], b[..., 1])
+    return np.where((w > 0) & (h > 0), w * h, 0.0)
 
 
 def _place(labels, obstacles, width, height):
-    """Each label at the candidate offset around its anchor that overlaps least with what is placed."""
-    placed, boxes = [], list(obstacles)
+    """Each label at the candidate offset around its anchor that overlaps least with what is placed.
+
+    A candidate's cost is its overlap with every box placed so far (added in their order) plus
+    50 per pixel outside the canvas; the first candidate cheaper than the best so far by more
+    than 1e-9 wins, and the search stops at one that costs nothing.
+    """
+    placed, boxes = [], np.array(obstacles, dtype=float).reshape(-1, 4)
     for anchor, text, colour, sub, bold, size in labels:
-        best = None
-        for dx, dy in ((8, -8), (8, 16), (-8, -8), (-8, 16), (12, 5), (-12, 5), (0, -14), (0, 22),
-                       (18, -18), (-18, -18), (18, 26), (-18, 26)):
-            lab = Label((0, 0), text, colour, size, sub, bold)
-            x0, _, x1, _ = _text_box(lab)
-            x = anchor[0] + dx if dx >= 0 else anchor[0] + dx - (x1 - x0)
-            if dx == 0:
-                x = anchor[0] - (x1 - x0) / 2
+        w = 0.58 * size * (len(text) + 0.75 * len(sub))  # the width of the label's text box (_text_box)
+        candidates = []
+        for dx, dy in _OFFSETS:
+            x = anchor[0] - w / 2 if dx == 0 else (anchor[0] + dx if dx > 0 else anchor[0] + dx - w)
             lab = Label((x, anchor[1] + dy), text, colour, size, sub, bold)
-            box = _text_box(lab)
+            candidates.append((lab, _text_box(lab)))
+        areas = _overlaps(np.array([box for _, box in candidates]), boxes)
+        best = None
+        for (lab, box), row in zip(candidates, areas):
             outside = max(0.0, -box[0]) + max(0.0, box[2] - width) + max(0.0, -box[1]) + max(0.0, box[3] - height)
-            cost = sum(_overlap(box, b) for b in boxes) + 50.0 * outside
+            overlap = 0.0
+            for area in row[row != 0.0].tolist():  # plain sums in box order (sum() compensates on Python 3.12+)
+                overlap += area
+            cost = overlap + 50.0 * outside
             if best is None or cost < best[0] - 1e-9:
                 best = (cost, lab, box)
             if cost == 0:
                 break
         placed.append(best[1])
-        boxes.append(best[2])
+        boxes = np.vstack([boxes, best[2]])
     return placed
 
 

@@ -8,6 +8,7 @@ no producer strings).
 from __future__ import annotations
 
 import io
+import threading
 
 from . import KEY_LINE, KEY_SIZE, TITLE_SIZE, Arrow, Line, Marker, Scene, scene
 
@@ -27,16 +28,9 @@ def render(figure_or_scene, fmt="png") -> bytes:
     import matplotlib
 
     matplotlib.rcParams["svg.hashsalt"] = "kinegrade"
-    from matplotlib.figure import Figure as MplFigure
-
     sc = figure_or_scene if isinstance(figure_or_scene, Scene) else scene(figure_or_scene)
     W, H = sc.width, sc.height
-    fig = MplFigure(figsize=(W / 100, H / 100), dpi=100)
-    _share_mathtext(fig)
-    ax = fig.add_axes((0, 0, 1, 1))
-    ax.set_xlim(0, W)
-    ax.set_ylim(H, 0)
-    ax.axis("off")
+    fig, ax = _empty_canvas(W, H)
     for it in sc.items:
         if isinstance(it, Line):
             xs, ys = zip(*it.points)
@@ -68,6 +62,39 @@ def render(figure_or_scene, fmt="png") -> bytes:
     else:
         raise ValueError(f"fmt: expected 'png', 'pdf' or 'svg'; got {fmt!r}")
     return buf.getvalue()
+
+
+_CANVASES = threading.local()
+
+
+def _empty_canvas(width: int, height: int):
+    """A matplotlib figure of ``width`` x ``height`` canvas pixels and its axes, empty.
+
+    Made once per size and thread, and emptied of the last picture's artists for the next:
+    building a figure and its axes, and measuring every text again with a new renderer
+    (matplotlib caches text metrics per renderer), took a seventh of the time of a PNG. The
+    axes' limits and styles are set once and no picture changes them (every artist has its
+    colours; the colour cycle restarts all the same), so a reused canvas draws the bytes of a
+    fresh one, which the tests check.
+    """
+    from matplotlib.figure import Figure as MplFigure
+
+    canvases = _CANVASES.__dict__.setdefault("by_size", {})
+    if (width, height) not in canvases:
+        if len(canvases) >= 8:
+            canvases.clear()
+        fig = MplFigure(figsize=(width / 100, height / 100), dpi=100)
+        _share_mathtext(fig)
+        ax = fig.add_axes((0, 0, 1, 1))
+        ax.set_xlim(0, width)
+        ax.set_ylim(height, 0)
+        ax.axis("off")
+        canvases[width, height] = fig, ax
+    fig, ax = canvases[width, height]
+    for artist in [*ax.lines, *ax.texts, *ax.patches, *ax.collections, *ax.images]:
+        artist.remove()
+    ax.set_prop_cycle(None)
+    return fig, ax
 
 
 _MATHTEXT = {}
