@@ -138,6 +138,28 @@ def test_a_reused_canvas_draws_the_bytes_of_a_fresh_figure():
         assert len(mpl._CANVASES.by_size) == 1
 
 
+def _draws_as_its_parent(pictures):
+    from kinegrade.problems.figures import mpl
+
+    inherited = bool(mpl._MATHTEXT) or bool(mpl._CANVASES.__dict__.get("by_size"))  # fonts of the parent's
+    return not inherited and [render(sc) for sc, _ in pictures] == [png for _, png in pictures]
+
+
+def test_forked_workers_draw_what_their_parent_draws():
+    """assign --jobs forks workers after the parent may have drawn: they must not share its fonts.
+
+    FreeType reads glyphs lazily through a descriptor a forked child shares with its parent,
+    offset included; two children drawing with inherited fonts corrupted each other's reads.
+    """
+    import multiprocessing
+
+    scenes = [scene(i.figure) for i in (problems.generate("static-torques", 4), problems.generate("singularities", 5),
+                                         problems.generate("jacobian-space", 6))]
+    pictures = [(sc, render(sc)) for sc in scenes]  # the parent draws first, with mathtext subscripts
+    with multiprocessing.get_context("fork").Pool(2, maxtasksperchild=1) as pool:  # each task in a new child
+        assert pool.map(_draws_as_its_parent, [pictures] * 6) == [True] * 6
+
+
 def _place_by_the_definition(labels, obstacles, width, height):
     """Label placement as its docstring defines it, box by box (the independent route for _place)."""
     from kinegrade.problems.figures import Label, _text_box

@@ -8,6 +8,7 @@ no producer strings).
 from __future__ import annotations
 
 import io
+import os
 import threading
 
 from . import KEY_LINE, KEY_SIZE, TITLE_SIZE, Arrow, Line, Marker, Scene, scene
@@ -100,8 +101,24 @@ def _empty_canvas(width: int, height: int):
 _MATHTEXT = {}
 
 
+def _forget_fonts_in_child():
+    """After a fork, drop the canvases and the mathtext parser the child inherited.
+
+    Both hold FreeType fonts, which read their font file lazily through a descriptor the
+    child shares with its parent and siblings, file offset included: two processes drawing
+    with them corrupt each other's reads ("FT_Load_Glyph ... invalid outline"). matplotlib
+    forgets its own font cache in a forked child for this reason; this forgets ours.
+    """
+    global _CANVASES
+    _CANVASES = threading.local()
+    _MATHTEXT.clear()
+
+
+os.register_at_fork(after_in_child=_forget_fonts_in_child)
+
+
 def _share_mathtext(fig):
-    """Give the figure's Agg renderers one mathtext parser for all figures.
+    """Give the figure's Agg renderers one mathtext parser for all figures (one per thread and process).
 
     matplotlib caches parsed mathtext (the subscripts of axis labels) per parser, and makes a
     new parser with every renderer, so each figure parsed its labels again: a third of the
@@ -115,7 +132,7 @@ def _share_mathtext(fig):
 
     def shared():
         renderer = get_renderer()
-        renderer.mathtext_parser = _MATHTEXT.setdefault("path", MathTextParser("path"))
+        renderer.mathtext_parser = _MATHTEXT.setdefault(threading.get_ident(), MathTextParser("path"))
         return renderer
 
     canvas.get_renderer = shared
