@@ -11,7 +11,7 @@ from kinegrade.cli import main
 from kinegrade.documents.exam import write_exam
 from kinegrade.documents.keys import write_keys
 from kinegrade.problems.model import Kind
-from kinegrade.problems.spec import example_spec_path, exam_instances, load_spec
+from kinegrade.problems.spec import example_spec_path, exam_instances, load_spec, spec_from_dict
 from kinegrade.problems.text import num as latex_number
 from kinegrade.render.latex import markdown_latex
 
@@ -29,6 +29,7 @@ def exam(tmp_path_factory):
     return spec, out, write_exam(spec, 1, out)  # every type, built to PDF once (versions: see below, without PDFs)
 
 
+@pytest.mark.xdist_group("exam-pdf")  # the module's exam fixture, built once
 def test_every_problem_type_compiles_without_errors_or_overfull_boxes(exam):
     spec, out, result = exam
     assert result["pdf"] and result["message"] == "ok"
@@ -42,6 +43,7 @@ def _pdf_text(path):
     return subprocess.run(["pdftotext", "-layout", str(path), "-"], capture_output=True, text=True, check=True).stdout.replace("−", "-")
 
 
+@pytest.mark.xdist_group("exam-pdf")  # the module's exam fixture, built once
 def test_the_key_pdf_contains_the_answers_and_the_exam_does_not(exam):
     spec, out, _ = exam
     key_text = _pdf_text(out / "version-1" / "key.pdf")
@@ -59,8 +61,9 @@ def test_the_key_pdf_contains_the_answers_and_the_exam_does_not(exam):
     assert found > 20
 
 
-def test_versions_differ_and_are_mapped_to_seeds(exam, tmp_path):
-    spec, _, _ = exam
+def test_versions_differ_and_are_mapped_to_seeds(tmp_path):
+    spec = spec_from_dict({"title": "Versions", "secret": "versions-secret-1",  # a figure each: 4 PDFs to draw, not 40
+                           "problems": [{"type": "jacobian-space"}, {"type": "static-torques"}]})
     out = tmp_path / "two"
     write_exam(spec, 2, out, pdf=False)
     with open(out / "versions.csv", newline="") as fh:
@@ -69,9 +72,11 @@ def test_versions_differ_and_are_mapped_to_seeds(exam, tmp_path):
     seeds = {(r["version"], r["id"]): r["seed"] for r in rows}
     assert all(seeds[("1", p.id)] != seeds[("2", p.id)] for p in spec.problems)
     assert (out / "version-1" / "exam.tex").read_text() != (out / "version-2" / "exam.tex").read_text()
-    assert "figure-7.pdf" in (out / "version-1" / "exam.tex").read_text()
+    assert "[page=2," in (out / "version-1" / "exam.tex").read_text() and "{figures.pdf}" in (out / "version-1" / "exam.tex").read_text()
+    assert (out / "version-2" / "figures.pdf").read_bytes() != (out / "version-1" / "figures.pdf").read_bytes()
 
 
+@pytest.mark.xdist_group("exam-pdf")  # the module's exam fixture, built once
 def test_answer_boxes_are_shaped_like_the_answer(exam):
     spec, out, _ = exam
     tex = (out / "version-1" / "exam.tex").read_text()
@@ -109,10 +114,11 @@ def test_html_key_renders_in_headless_chromium(tmp_path, topic):
     assert "<math" in html and "<script" not in html and "Content-Security-Policy" in html
     assert not re.search(r"(src|href)\s*=\s*[\"']?https?:", html)  # nothing to fetch: it renders offline
     profile = tmp_path / "profile"
-    shot = tmp_path / f"{topic}.png"
-    subprocess.run(CHROMIUM + [f"--user-data-dir={profile}", f"--screenshot={shot}", "--window-size=1000,1400", page.as_uri()],
-                   capture_output=True, timeout=120, check=True)
-    assert shot.stat().st_size > 20_000  # a rendered page, not a blank one
+    if topic == "jacobians":  # one screenshot (a launch of Chromium each); every topic is printed below
+        shot = tmp_path / f"{topic}.png"
+        subprocess.run(CHROMIUM + [f"--user-data-dir={profile}", f"--screenshot={shot}", "--window-size=1000,1400", page.as_uri()],
+                       capture_output=True, timeout=120, check=True)
+        assert shot.stat().st_size > 20_000  # a rendered page, not a blank one
     pdf = tmp_path / f"{topic}.pdf"
     subprocess.run(CHROMIUM + [f"--user-data-dir={profile}", f"--print-to-pdf={pdf}", "--no-pdf-header-footer", page.as_uri()],
                    capture_output=True, timeout=120, check=True)
@@ -151,6 +157,7 @@ def _pages(path):
     return _pdf_text(path).split("\f")
 
 
+@pytest.mark.xdist_group("exam-pdf")  # the module's exam fixture, built once
 @pytest.mark.parametrize("name", ["exam", "key"])
 def test_the_text_layer_reads_as_printed(exam, name):
     spec, out, _ = exam
@@ -172,6 +179,7 @@ def test_the_text_layer_reads_as_printed(exam, name):
     assert "Type 3" not in fonts and ("Type 1" in fonts or "TrueType" in fonts)  # vector fonts, figures included
 
 
+@pytest.mark.xdist_group("exam-pdf")  # the module's exam fixture, built once
 def test_each_part_label_sits_on_the_page_of_its_answer_box(exam):
     spec, out, _ = exam
     pages = _pages(out / "version-1" / "exam.pdf")
@@ -202,8 +210,6 @@ def test_points_split_into_printable_amounts():
 
 
 def test_page_breaks_and_working_space_are_the_spec_s_to_choose(tmp_path):
-    from kinegrade.problems.spec import spec_from_dict
-
     base = {"title": "Midterm", "secret": "paper-secret-1", "problems": [{"type": "screw-axis", "working_space": 7},
                                                                          {"type": "poe-fk"}]}
     r = write_exam(spec_from_dict(base | {"paper": {"page_break": "problem", "working_space": 3}}), 1, tmp_path / "a")

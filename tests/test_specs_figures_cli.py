@@ -1,6 +1,7 @@
 """Assignment specs, HMAC seeds, figures, and the list/generate/demo commands."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -106,7 +107,8 @@ def test_figures_are_one_scene_drawn_by_two_back_ends_deterministically():
         fig = Figure(named_robot(name).to_dict())
         svg = render_svg(fig)
         assert svg.startswith("<svg") and svg == render_svg(fig) and "<script" not in svg
-        assert render(fig, "pdf") == render(fig, "pdf")
+        if name in sorted(NAMED)[:2]:  # a PDF takes half a second (render_pages' test checks its determinism too)
+            assert render(fig, "pdf") == render(fig, "pdf")
         assert render(fig, "png")[:8] == b"\x89PNG\r\n\x1a\n"
         sc = scene(fig)
         assert sc.title == f"{named_robot(name).name} at home" and "seed" not in sc.title
@@ -136,6 +138,31 @@ def test_a_reused_canvas_draws_the_bytes_of_a_fresh_figure():
         again = [render(fig, fmt) for fig in reversed(some)][::-1]  # each after a different picture
         assert again == fresh, fmt
         assert len(mpl._CANVASES.by_size) == 1
+
+
+def test_a_pdf_of_pages_draws_each_figure_as_its_own_pdf_with_each_font_once(tmp_path):
+    import subprocess
+
+    from kinegrade.problems.figures.mpl import render_pages
+
+    figures = [problems.generate("static-torques", 4).figure, problems.generate("jacobian-space", 6).figure]
+    (tmp_path / "pages.pdf").write_bytes(render_pages(figures))
+    assert render_pages(figures) == (tmp_path / "pages.pdf").read_bytes()
+    info = subprocess.run(["pdfinfo", str(tmp_path / "pages.pdf")], capture_output=True, text=True, check=True).stdout
+    assert re.search(r"Pages:\s+2\n", info)
+    fonts = subprocess.run(["pdffonts", str(tmp_path / "pages.pdf")], capture_output=True, text=True, check=True).stdout
+    names = [line.split()[0].split("+")[-1] for line in fonts.splitlines()[2:]]
+    assert names and len(names) == len(set(names)) and "Type 3" not in fonts  # TrueType, each font once
+    for page, fig in enumerate(figures, 1):
+        (tmp_path / f"one-{page}.pdf").write_bytes(render(fig, "pdf"))
+        shots = []
+        for pdf, first in ((tmp_path / "pages.pdf", page), (tmp_path / f"one-{page}.pdf", 1)):
+            subprocess.run(["pdftoppm", "-r", "50", "-png", "-f", str(first), "-l", str(first), "-singlefile", str(pdf),
+                            str(tmp_path / f"shot-{len(shots)}")], check=True)
+            shots.append((tmp_path / f"shot-{len(shots)}.png").read_bytes())
+        assert shots[0] == shots[1], page
+    with pytest.raises(ValueError, match="figures_or_scenes"):
+        render_pages([])
 
 
 def _draws_as_its_parent(pictures):

@@ -1,7 +1,7 @@
 """Printable exams (from student views only) and their LaTeX/PDF answer keys.
 
     kinegrade exam SPEC --versions N --out DIR
-        DIR/version-<k>/exam.tex, exam.pdf, key.tex, key.pdf, figures; DIR/versions.csv
+        DIR/version-<k>/exam.tex, exam.pdf, key.tex, key.pdf, figures.pdf (a page per figure); DIR/versions.csv
 
 Exam versions have their own seeds (``exam_instances``), apart from the students' homework
 variants. The exam document is built from :class:`~kinegrade.problems.model.StudentView`
@@ -17,7 +17,7 @@ from pathlib import Path
 
 from ..files import atomic_write
 from ..progress import Progress
-from ..problems.figures.mpl import render as render_figure
+from ..problems.figures.mpl import render_pages
 from ..problems.model import KeyView, Kind, StudentView
 from ..problems.spec import Spec, exam_instances
 from ..render.answers import answer_latex, symbol
@@ -85,9 +85,10 @@ def _part(slot, tag, body, space=0.0) -> dict:
             "space": f"{space:g}cm" if space else ""}
 
 
-def exam_problem(view: StudentView, number: int, title: str, figure: str | None, space=None) -> dict:
+def exam_problem(view: StudentView, number: int, title: str, figure: dict | None, space=None) -> dict:
     """One exam problem's data for the template: statement, figure, working space and answer boxes; no key.
 
+    ``figure``: its page in a PDF of figures, ``{"file": ..., "page": ...}`` (see :func:`figure_pages`).
     ``space``: cm of working space before each box (None: sized by each answer).
     """
     if not isinstance(view, StudentView):
@@ -97,12 +98,25 @@ def exam_problem(view: StudentView, number: int, title: str, figure: str | None,
             "figure": figure, "parts": parts, "steps": ""}
 
 
-def key_problem(kv: KeyView, number: int, title: str, figure: str | None) -> dict:
+def key_problem(kv: KeyView, number: int, title: str, figure: dict | None) -> dict:
     """One key problem's data: the statement, each part's answer, and the worked steps."""
     view = kv.student
     parts = [_part(s, t, fit(f"{symbol(s.name)} = {answer_latex(kv.part(s.name))}")) for s, t in zip(view.slots, _tags(view, number))]
     return {"number": number, "title": text(title), "points": points(view.points), "statement": markdown_latex(view.statement),
             "figure": figure, "parts": parts, "steps": steps_latex(kv.steps)}
+
+
+def figure_pages(figures, path: Path, root: Path) -> dict:
+    """Write the figures that are not None to ``path``, a PDF with a page each; return where each is.
+
+    ``figures`` is one per problem (None: no figure); the result maps problem numbers (from 1)
+    to ``{"file": <path from root, the LaTeX file's folder>, "page": n}``. One PDF embeds each
+    font once for all its figures.
+    """
+    drawn = {k: f for k, f in enumerate(figures, 1) if f is not None}
+    if drawn:
+        atomic_write(path, render_pages(drawn.values()))
+    return {k: {"file": path.relative_to(root).as_posix(), "page": n} for n, k in enumerate(drawn, 1)}
 
 
 def document_latex(spec: Spec, problems: list, heading: str, key: bool, total: float, cover: bool = True) -> str:
@@ -135,11 +149,8 @@ def write_exam(spec: Spec, versions: int, out_dir, pdf=True, progress=False) -> 
         label = f"version-{v}"
         instances = exam_instances(spec, v)
         vdir = out / label
-        figures = {}
+        figures = figure_pages([i.figure for i in instances], vdir / "figures.pdf", vdir)
         for k, inst in enumerate(instances, 1):
-            if inst.figure is not None:
-                atomic_write(vdir / f"figure-{k}.pdf", render_figure(inst.figure, "pdf"))
-                figures[k] = f"figure-{k}.pdf"
             rows.append({"version": v, "problem": k, "id": spec.problems[k - 1].id, "type": inst.type, "seed": inst.seed})
         exam = [exam_problem(i.student_view(), k, p.title, figures.get(k), _space(spec, k - 1))
                 for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]

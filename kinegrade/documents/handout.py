@@ -1,7 +1,8 @@
 """Student handouts: each student's variants with room to work, and no answer (PDF and Markdown).
 
     kinegrade handout SPEC [--roster ROSTER.csv] --out DIR
-        DIR/<student>.pdf, <student>.tex, <student>.md, DIR/figures/; one sample variant without a roster
+        DIR/<student>.pdf, <student>.tex, <student>.md, DIR/figures/ (PNGs, and <student>.pdf a page
+        per figure); one sample variant without a roster
 
 Built from :class:`~kinegrade.problems.model.StudentView` objects only: statements, figures,
 given data and answer space. The sample variant is the one ``kinegrade key`` writes without a
@@ -22,7 +23,7 @@ from ..problems.spec import Spec, instances_for
 from ..render.answers import shape_words
 from ..render.markdown import inline_markdown, markdown_text
 from ..templating import render
-from .exam import _space, document_latex, exam_problem
+from .exam import _space, document_latex, exam_problem, figure_pages
 from .keys import SAMPLE
 from .pdf import build_pdf
 
@@ -48,13 +49,12 @@ def write_handouts(spec: Spec, students, out_dir, pdf: bool = True, jobs: int | 
     bar = Progress("handout", len(students) * (2 if pdf else 1), progress).__enter__()
     for sid in students:
         views = [i.student_view() for i in instances_for(spec, sid)]
-        pngs, pdfs = {}, {}
+        pngs = {}
         for k, view in enumerate(views, 1):
             if view.figure is not None:
-                stem = f"figures/{sid}-{k}"
-                atomic_write(out / f"{stem}.png", render_figure(view.figure, "png"))
-                atomic_write(out / f"{stem}.pdf", render_figure(view.figure, "pdf"))
-                pngs[k], pdfs[k] = f"{stem}.png", f"{stem}.pdf"
+                pngs[k] = f"figures/{sid}-{k}.png"
+                atomic_write(out / pngs[k], render_figure(view.figure, "png"))
+        pdfs = figure_pages([v.figure for v in views], out / "figures" / f"{sid}.pdf", out)
         atomic_write(out / f"{sid}.md", handout_markdown(spec, sid, views, pngs))
         problems = [exam_problem(v, k, p.title, pdfs.get(k), _space(spec, k - 1))
                     for k, (v, p) in enumerate(zip(views, spec.problems), 1)]

@@ -16,6 +16,10 @@ from . import KEY_LINE, KEY_SIZE, TITLE_SIZE, Arrow, Line, Marker, Scene, scene
 PT = 0.72  # points per canvas pixel (the figure is drawn at 100 pixels per inch)
 
 
+_PDF_METADATA = {"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None}
+_TRUETYPE = {"pdf.fonttype": 42}  # TrueType, not Type 3 fonts: clean print and copyable text
+
+
 def render(figure_or_scene, fmt="png") -> bytes:
     """The picture as ``"png"``, ``"pdf"`` or ``"svg"`` bytes.
 
@@ -26,6 +30,51 @@ def render(figure_or_scene, fmt="png") -> bytes:
     >>> render(Figure(lecture_rrp().to_dict()), "png")[:4]
     b'\\x89PNG'
     """
+    import matplotlib
+
+    if fmt not in ("png", "pdf", "svg"):
+        raise ValueError(f"fmt: expected 'png', 'pdf' or 'svg'; got {fmt!r}")
+    fig = _painted(figure_or_scene)
+    buf = io.BytesIO()
+    if fmt == "png":
+        fig.savefig(buf, format="png", dpi=150, metadata={"Software": None})
+    elif fmt == "pdf":
+        with matplotlib.rc_context(_TRUETYPE):
+            fig.savefig(buf, format="pdf", metadata=_PDF_METADATA)
+    else:
+        fig.savefig(buf, format="svg", metadata={"Date": None})
+    return buf.getvalue()
+
+
+def render_pages(figures_or_scenes) -> bytes:
+    """The pictures as one PDF, a page each, in order (LaTeX: ``\\includegraphics[page=k]{...}``).
+
+    Each font is embedded once for all the pages, subset to what they use: embedding the
+    fonts took most of the time of a one-picture PDF, once per picture.
+
+    Examples
+    --------
+    >>> from kinegrade.problems.model import Figure
+    >>> from kinegrade.problems.robots import lecture_rrp, lecture_prpr
+    >>> pdf = render_pages([Figure(lecture_rrp().to_dict()), Figure(lecture_prpr().to_dict())])
+    >>> pdf[:5]
+    b'%PDF-'
+    """
+    import matplotlib
+    from matplotlib.backends.backend_pdf import PdfPages
+
+    items = list(figures_or_scenes)
+    if not items:
+        raise ValueError("figures_or_scenes: expected at least one figure; got none")
+    buf = io.BytesIO()
+    with matplotlib.rc_context(_TRUETYPE), PdfPages(buf, metadata=_PDF_METADATA) as pages:
+        for item in items:
+            pages.savefig(_painted(item))
+    return buf.getvalue()
+
+
+def _painted(figure_or_scene):
+    """The reused matplotlib figure with ``figure_or_scene`` painted on it (valid until the next picture)."""
     import matplotlib
 
     matplotlib.rcParams["svg.hashsalt"] = "kinegrade"
@@ -52,17 +101,7 @@ def render(figure_or_scene, fmt="png") -> bytes:
     for j, line in enumerate(sc.key):
         y = H - 10 - KEY_LINE * (len(sc.key) - 1 - j)
         ax.text(10, y, line, fontsize=KEY_SIZE * PT, family="monospace", va="baseline", ha="left")
-    buf = io.BytesIO()
-    if fmt == "png":
-        fig.savefig(buf, format="png", dpi=150, metadata={"Software": None})
-    elif fmt == "pdf":
-        with matplotlib.rc_context({"pdf.fonttype": 42}):  # TrueType, not Type 3 bitmaps: clean print and copyable text
-            fig.savefig(buf, format="pdf", metadata={"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None})
-    elif fmt == "svg":
-        fig.savefig(buf, format="svg", metadata={"Date": None})
-    else:
-        raise ValueError(f"fmt: expected 'png', 'pdf' or 'svg'; got {fmt!r}")
-    return buf.getvalue()
+    return fig
 
 
 _CANVASES = threading.local()
