@@ -46,6 +46,7 @@ def _questions(root):
     return out
 
 
+@pytest.mark.xdist_group("moodle-demo")  # the module's bank, built once
 def test_the_bank_has_moodles_structure(demo):
     spec, text, skipped, root = demo
     assert text.startswith('<?xml version="1.0" encoding="UTF-8"?>\n<quiz>')
@@ -65,6 +66,7 @@ def test_the_bank_has_moodles_structure(demo):
     assert len(set(ids)) == len(ids)
 
 
+@pytest.mark.xdist_group("moodle-demo")  # the module's bank, built once
 def test_joint_angle_problems_are_left_out_and_named(demo):
     spec, _, skipped, _ = demo
     left = {t for _, t, _ in skipped}
@@ -75,6 +77,7 @@ def test_joint_angle_problems_are_left_out_and_named(demo):
         assert any(p.kind.is_angles for p in inst.parts)
 
 
+@pytest.mark.xdist_group("moodle-demo")  # the module's bank, built once
 def test_every_blank_is_the_key_with_the_stated_tolerance(demo):
     spec, _, skipped, root = demo
     left = {k - 1 for k, _, _ in skipped}
@@ -132,6 +135,7 @@ def test_every_blank_is_the_key_with_the_stated_tolerance(demo):
     assert all(n > 0 for n in checked.values()), checked
 
 
+@pytest.mark.xdist_group("moodle-demo")  # the module's bank, built once
 def test_figures_are_embedded_as_files_of_the_question(demo):
     _, _, _, root = demo
     with_figure = 0
@@ -148,6 +152,7 @@ def test_figures_are_embedded_as_files_of_the_question(demo):
     assert with_figure > 10
 
 
+@pytest.mark.xdist_group("moodle-demo")  # the module's bank, built once
 def test_math_is_for_moodles_filters_and_text_is_escaped(demo):
     _, text, _, root = demo
     html = "".join(q.find("questiontext/text").text for q in root.findall("question[@type='cloze']"))
