@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import csv
 import io
+import os
 import re
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from ..files import atomic_write
@@ -138,31 +140,39 @@ def _space(spec: Spec, k: int):
     return None if spec.paper["working_space"] == "auto" else spec.paper["working_space"]
 
 
-def write_exam(spec: Spec, versions: int, out_dir, pdf=True, progress=False) -> dict:
-    """Exam versions with answer keys, and versions.csv mapping version to seeds (``progress``: a bar on stderr)."""
+def write_exam(spec: Spec, versions: int, out_dir, pdf=True, progress=False, jobs: int | None = None) -> dict:
+    """Exam versions with answer keys, and versions.csv mapping version to seeds (``progress``: a bar on stderr).
+
+    Each document's PDF is built (latexmk, ``jobs`` at a time; default: the cores, at most 4)
+    while the next version is drawn and written; the files do not depend on the order.
+    """
     if versions < 1:
         raise ValueError(f"--versions: expected a positive integer; got {versions}")
     out = Path(out_dir)
-    rows, messages, overfull = [], [], []
-    bar = Progress("exam", versions * 2, progress).__enter__()
-    for v in range(1, versions + 1):
-        label = f"version-{v}"
-        instances = exam_instances(spec, v)
-        vdir = out / label
-        figures = figure_pages([i.figure for i in instances], vdir / "figures.pdf", vdir)
-        for k, inst in enumerate(instances, 1):
-            rows.append({"version": v, "problem": k, "id": spec.problems[k - 1].id, "type": inst.type, "seed": inst.seed})
-        exam = [exam_problem(i.student_view(), k, p.title, figures.get(k), _space(spec, k - 1))
-                for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
-        key = [key_problem(i.key_view(), k, p.title, figures.get(k)) for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
-        for name, problems, is_key in (("exam", exam, False), ("key", key, True)):
-            tex = vdir / f"{name}.tex"
-            total = sum(i.points for i in instances)
-            atomic_write(tex, document_latex(spec, problems, f"{'Answer key, ' if is_key else ''}version {v}", is_key, total))
-            if pdf:
-                built = build_pdf(tex)
-                messages.append(built.message)
-                overfull += [f"{label}/{name}: {o}" for o in built.overfull]
+    rows, messages, overfull, builds = [], [], [], []
+    bar = Progress("exam", versions * (4 if pdf else 2), progress).__enter__()
+    with ThreadPoolExecutor(max_workers=jobs or min(4, os.cpu_count() or 1)) as pool:
+        for v in range(1, versions + 1):
+            label = f"version-{v}"
+            instances = exam_instances(spec, v)
+            vdir = out / label
+            figures = figure_pages([i.figure for i in instances], vdir / "figures.pdf", vdir)
+            for k, inst in enumerate(instances, 1):
+                rows.append({"version": v, "problem": k, "id": spec.problems[k - 1].id, "type": inst.type, "seed": inst.seed})
+            exam = [exam_problem(i.student_view(), k, p.title, figures.get(k), _space(spec, k - 1))
+                    for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
+            key = [key_problem(i.key_view(), k, p.title, figures.get(k)) for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
+            for name, problems, is_key in (("exam", exam, False), ("key", key, True)):
+                tex = vdir / f"{name}.tex"
+                total = sum(i.points for i in instances)
+                atomic_write(tex, document_latex(spec, problems, f"{'Answer key, ' if is_key else ''}version {v}", is_key, total))
+                if pdf:
+                    builds.append((f"{label}/{name}", pool.submit(build_pdf, tex)))
+                bar.step()
+        for where, future in builds:  # in the order written; a LaTeX error is raised here
+            built = future.result()
+            messages.append(built.message)
+            overfull += [f"{where}: {o}" for o in built.overfull]
             bar.step()
     bar.__exit__(None, None, None)
     buf = io.StringIO()
