@@ -177,6 +177,8 @@ def test_the_text_layer_reads_as_printed(exam, name):
     assert len(printed) > 40 and all(round(x, 1) == x for x in printed)  # at most one decimal
     fonts = subprocess.run(["pdffonts", str(pdf)], capture_output=True, text=True, check=True).stdout
     assert "Type 3" not in fonts and ("Type 1" in fonts or "TrueType" in fonts)  # vector fonts, figures included
+    figure_fonts = [line.split()[0].split("+")[-1] for line in fonts.splitlines() if "DejaVu" in line]
+    assert figure_fonts and len(figure_fonts) == len(set(figure_fonts))  # embedded once, not once per figure page
 
 
 @pytest.mark.xdist_group("exam-pdf")  # the module's exam fixture, built once
@@ -246,6 +248,10 @@ def test_handouts_are_per_student_without_answers(tmp_path, capsys):
                         if abs(x) > 0.1 and not float(x).is_integer():
                             assert latex_number(x) not in md and latex_number(x) not in text, (sid, inst.type, x)
         assert "figures/" in md and all((tmp_path / "h" / f).is_file() for f in re.findall(r"\((figures/[^)]+)\)", md))
+        assert text.count("J1: revolute") == 3  # each problem's figure, from the student's figures/<id>.pdf
+        fonts = subprocess.run(["pdffonts", str(tmp_path / "h" / f"{sid}.pdf")], capture_output=True, text=True).stdout
+        figure_fonts = [line.split()[0].split("+")[-1] for line in fonts.splitlines() if "DejaVu" in line]
+        assert figure_fonts and len(figure_fonts) == len(set(figure_fonts))
     assert (tmp_path / "h" / "ada.md").read_text() != (tmp_path / "h" / "grace.md").read_text()
     assert main(["handout", str(spec_path), "--out", str(tmp_path / "s"), "--no-pdf"]) == 0
     assert (tmp_path / "s" / "sample-student.md").is_file() and not (tmp_path / "s" / "sample-student.pdf").exists()

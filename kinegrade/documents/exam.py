@@ -126,10 +126,12 @@ def document_latex(spec: Spec, problems: list, heading: str, key: bool, total: f
 
     Problems flow from page to page (``spec.paper["page_break"] == "none"``) or each starts a
     new page (``"problem"``); a part's label, working space and box never split across pages.
+    Each PDF of figures is opened once at the start, so its fonts are embedded once, not per page.
     """
+    figure_files = sorted({p["figure"]["file"] for p in problems if p["figure"]})
     return render("latex", "exam/document.tex.j2", title=text(spec.title), course=text(spec.course), heading=text(heading),
                   key=key, problems=problems, total=points(total), conventions=CONVENTIONS, instructions=INSTRUCTIONS,
-                  page_break=spec.paper["page_break"] == "problem", cover=cover)
+                  page_break=spec.paper["page_break"] == "problem", cover=cover, figure_files=figure_files)
 
 
 def _space(spec: Spec, k: int):
