@@ -133,11 +133,11 @@ def test_a_reused_canvas_draws_the_bytes_of_a_fresh_figure():
     for fmt, some in (("png", figures), ("svg", figures), ("pdf", figures[-2:])):  # a PDF takes half a second
         fresh = []
         for fig in some:
-            mpl._CANVASES.__dict__.get("by_size", {}).clear()
+            vars(mpl._PER_THREAD).get("canvases", {}).clear()
             fresh.append(render(fig, fmt))
         again = [render(fig, fmt) for fig in reversed(some)][::-1]  # each after a different picture
         assert again == fresh, fmt
-        assert len(mpl._CANVASES.by_size) == 1
+        assert len(mpl._PER_THREAD.canvases) == 1
 
 
 def test_a_pdf_of_pages_draws_each_figure_as_its_own_pdf_with_each_font_once(tmp_path):
@@ -168,7 +168,7 @@ def test_a_pdf_of_pages_draws_each_figure_as_its_own_pdf_with_each_font_once(tmp
 def _draws_as_its_parent(pictures):
     from kinegrade.problems.figures import mpl
 
-    inherited = bool(mpl._MATHTEXT) or bool(mpl._CANVASES.__dict__.get("by_size"))  # fonts of the parent's
+    inherited = bool(vars(mpl._PER_THREAD))  # the parent's canvases or mathtext parser, with their fonts
     return not inherited and [render(sc) for sc, _ in pictures] == [png for _, png in pictures]
 
 

@@ -104,7 +104,8 @@ def _painted(figure_or_scene):
     return fig
 
 
-_CANVASES = threading.local()
+#: What each thread keeps between pictures: ``canvases`` (by size) and ``mathtext`` (the shared parser).
+_PER_THREAD = threading.local()
 
 
 def _empty_canvas(width: int, height: int):
@@ -119,7 +120,7 @@ def _empty_canvas(width: int, height: int):
     """
     from matplotlib.figure import Figure as MplFigure
 
-    canvases = _CANVASES.__dict__.setdefault("by_size", {})
+    canvases = vars(_PER_THREAD).setdefault("canvases", {})
     if (width, height) not in canvases:
         if len(canvases) >= 8:
             canvases.clear()
@@ -137,9 +138,6 @@ def _empty_canvas(width: int, height: int):
     return fig, ax
 
 
-_MATHTEXT = {}
-
-
 def _forget_fonts_in_child():
     """After a fork, drop the canvases and the mathtext parser the child inherited.
 
@@ -148,9 +146,8 @@ def _forget_fonts_in_child():
     with them corrupt each other's reads ("FT_Load_Glyph ... invalid outline"). matplotlib
     forgets its own font cache in a forked child for this reason; this forgets ours.
     """
-    global _CANVASES
-    _CANVASES = threading.local()
-    _MATHTEXT.clear()
+    global _PER_THREAD
+    _PER_THREAD = threading.local()
 
 
 os.register_at_fork(after_in_child=_forget_fonts_in_child)
@@ -171,7 +168,9 @@ def _share_mathtext(fig):
 
     def shared():
         renderer = get_renderer()
-        renderer.mathtext_parser = _MATHTEXT.setdefault(threading.get_ident(), MathTextParser("path"))
+        if getattr(_PER_THREAD, "mathtext", None) is None:
+            _PER_THREAD.mathtext = MathTextParser("path")
+        renderer.mathtext_parser = _PER_THREAD.mathtext
         return renderer
 
     canvas.get_renderer = shared
