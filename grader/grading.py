@@ -14,9 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..problems.mistakes import implicit_mistakes
-from ..problems.model import MISTAKE_CODES, IKCheck, Kind, Part
+from ..problems.model import MISTAKE_CODES, IKCheck, Kind, Part, Tolerance
 
-from .compare import values_ok
 from .ik import grade_ik, grade_ik_set
 from .parse import FormatError, parse_matrix
 from .results import NO_ANSWER, Grade, InstanceGrade, fmt_cols, shape_text, with_note
@@ -30,7 +29,7 @@ class Key:
     name: str
     kind: Kind
     answer: np.ndarray
-    tol: tuple  # (mode, rtol, atol, digits)
+    tol: Tolerance
     mistakes: tuple  # (code, answer, feedback, credit)
     check: IKCheck | None
     shape_policy: str
@@ -54,11 +53,10 @@ def prepare(part: Part) -> Key:
 
 
 def _prepare(part: Part) -> Key:
-    t = part.tolerance
     mistakes = tuple((m.code, np.asarray(m.answer, float), m.feedback, float(m.credit)) for m in part.mistakes)
     implied = tuple((m.code, np.asarray(m.answer, float), m.feedback, 0.0)
                     for m in implicit_mistakes(part.kind, part.answer, part.mistakes)) if part.kind != Kind.CHOICE else ()
-    return Key(part.name, part.kind, np.asarray(part.answer, float), (t.mode, t.rtol, t.atol, t.digits), mistakes,
+    return Key(part.name, part.kind, np.asarray(part.answer, float), part.tolerance, mistakes,
                part.check, part.shape_policy, part.choices, part.partial, float(part.points), implied)
 
 
@@ -167,16 +165,16 @@ def _grade_values(key, value, note, note_code, credit):
     a = key.answer
     if value.shape != a.shape:
         for code, wrong, fb, cr in key.mistakes + key.implied:
-            if wrong.shape == value.shape and values_ok(value, wrong, key.tol).all():
+            if wrong.shape == value.shape and key.tol.accepts(value, wrong).all():
                 return Grade(credit.get(code, cr), fb, code, None, {"shape": shape_text(value)})
         return Grade(0.0, with_note(f"Expected a {shape_text(a)} matrix; your answer is {shape_text(value)}.", note), note_code, None,
                      {"shape": shape_text(value), "expected_shape": shape_text(a)})
-    ok = values_ok(value, a, key.tol)
+    ok = key.tol.accepts(value, a)
     details = {"entries": ok.tolist()}
     if ok.all():
         return Grade(1.0, with_note("Correct.", note), note_code, None, details)
     for code, wrong, fb, cr in key.mistakes + key.implied:
-        if wrong.shape == value.shape and values_ok(value, wrong, key.tol).all():
+        if wrong.shape == value.shape and key.tol.accepts(value, wrong).all():
             return Grade(credit.get(code, cr), with_note(fb, note), code, None, details)
     if _is_rounded_key(value, a, ok):
         return Grade(credit.get("insufficient-precision", 0.0),

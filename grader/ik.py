@@ -13,13 +13,14 @@ for each solution found and a deduction for each column that is not a solution.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from math import pi
 
 import numpy as np
 
 from .. import reference as ref
 from ..problems.model import MISTAKE_CODES, IKCheck
-from .compare import values_ok
+from ..problems.tolerance import ToleranceMode
 from .results import Grade, fmt_cols, shape_text, with_note
 
 TWO_PI = 2 * pi
@@ -72,11 +73,10 @@ def _near(theta, solution, revolute, tol):
     k = np.where(revolute, np.round((theta - solution) / TWO_PI), 0.0)
     unwrapped = theta - TWO_PI * k
     principal = np.where(revolute, ref.wrap_angle(solution), solution)
-    mode, rtol, atol, digits = tol
-    if mode == "relabs":
-        ok = np.abs(unwrapped - solution) <= atol + rtol * np.abs(principal)
+    if tol.mode == ToleranceMode.RELABS:
+        ok = np.abs(unwrapped - solution) <= tol.atol + tol.rtol * np.abs(principal)
     else:
-        ok = values_ok(unwrapped.reshape(-1, 1), solution.reshape(-1, 1), tol).ravel()
+        ok = tol.accepts(unwrapped.reshape(-1, 1), solution.reshape(-1, 1)).ravel()
     return bool(ok.all()), bool(np.any(k != 0))
 
 
@@ -103,7 +103,7 @@ def match(key, theta, keys):
         ok, wrapped = _near(theta, sol, rev, key.tol)
         if ok:
             for j in range(keys.shape[1]):
-                if _near(sol, keys[:, j], rev, (key.tol[0], 0.0, 1e-6, key.tol[3]))[0]:
+                if _near(sol, keys[:, j], rev, replace(key.tol, rtol=0.0, atol=1e-6))[0]:
                     return "key", j, True
             return "other", None, wrapped
     return None
@@ -133,7 +133,7 @@ def grade_ik(key, value, note, note_code, credit):
     if _looks_like_degrees(theta, chk.revolute) and match(key, _as_radians(theta, np.array(chk.revolute)), key.answer) is not None:
         return Grade(credit.get("degrees", 0.0), MISTAKE_CODES["degrees"], "degrees", None, details)
     for code, wrong, fb, cr in key.mistakes:
-        if wrong.shape == value.shape and values_ok(value, wrong, key.tol).all():
+        if wrong.shape == value.shape and key.tol.accepts(value, wrong).all():
             return Grade(credit.get(code, cr), fb, code, None, details)
     return Grade(0.0, with_note(f"These joint values do not solve the problem to the stated tolerance: forward kinematics puts "
                                 f"the tool {p_err:.3g} from the target position and {w_err:.3g} rad from its orientation.", note),

@@ -58,9 +58,10 @@ NO_ANSWER = "No answer was given."
 class InstanceGrade:
     """All parts of one instance: per-part grades and points, and the total.
 
-    One results object, serialised per target: :meth:`to_dict` (JSON), :meth:`rows`
-    (one row per part, for CSV gradebooks) and :meth:`to_pl` (PrairieLearn's
-    ``partial_scores`` and ``score``).
+    One results object, serialised per target: :meth:`to_dict` (JSON) and :meth:`rows`
+    (one row per part, for CSV gradebooks); each product writes its own platform's form from
+    it (PrairieLearn's ``partial_scores`` in its runtime). :attr:`fraction` is the score every
+    output gives: the points earned over the points possible.
     """
 
     type: str
@@ -77,6 +78,11 @@ class InstanceGrade:
     def max_total(self) -> float:
         return float(sum(self.max_points.values()))
 
+    @property
+    def fraction(self) -> float:
+        """The points earned over the points possible (0 when nothing can be earned)."""
+        return self.total / self.max_total if self.max_total else 0.0
+
     def to_dict(self) -> dict:
         return {"type": self.type, "seed": self.seed, "total": self.total, "max_points": self.max_total,
                 "parts": {k: g.to_dict() | {"points": self.points[k], "max_points": self.max_points[k]}
@@ -87,17 +93,3 @@ class InstanceGrade:
         return [{"part": name, "score": round(g.score, 4), "points": self.points[name], "max": self.max_points[name],
                  "diagnosis": g.diagnosis or "", "format_error": g.format_error or "", "feedback": g.feedback}
                 for name, g in self.grades.items()]
-
-    def to_pl(self, data: dict, escape) -> None:
-        """Write PrairieLearn's ``partial_scores`` (weight 1 per part), ``score`` and the feedback shown.
-
-        ``escape`` turns feedback text into safe HTML (PrairieLearn renders it as HTML).
-        """
-        shown = []
-        for name, g in self.grades.items():
-            text = escape(g.feedback)
-            data["partial_scores"][name] = {"score": float(g.score), "weight": 1, "feedback": text}
-            shown.append({"name": name, "text": text})
-        data["feedback"]["parts"] = shown
-        n = len(self.grades)
-        data["score"] = sum(float(g.score) for g in self.grades.values()) / n if n else 0.0

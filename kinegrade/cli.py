@@ -171,7 +171,7 @@ def _cmd_grade_answers(args):
     import csv
 
     from .grader import grade_instance
-    from .problems.model import Instance
+    from .problems.instance import Instance
 
     key = read_json("KEY", args.key)
     answers = read_json("ANSWERS", args.answers)

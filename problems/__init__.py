@@ -11,13 +11,14 @@ False
 """
 
 from . import catalogue  # noqa: F401  (registers the problem types)
-from .model import (KINDS, MISTAKE_CODES, Choice, Figure, Frame, IKCheck, Instance, KeyView, Kind, Mistake, Part, Slot,
-                    Step, StudentView, Tolerance)
+from .instance import Instance, KeyView, Slot, StudentView
+from .model import KINDS, MISTAKE_CODES, Choice, Figure, Frame, IKCheck, Kind, Mistake, Part, Step
+from .tolerance import Tolerance, ToleranceMode
 from .registry import IllPosed, generate, problem_type, resolve_options, types
 from .robots import Joint, Robot, named_robot
 
 __all__ = [
-    "Instance", "Part", "Mistake", "Tolerance", "Step", "Kind", "Frame", "Choice", "IKCheck", "Figure", "Slot",
+    "Instance", "Part", "Mistake", "Tolerance", "ToleranceMode", "Step", "Kind", "Frame", "Choice", "IKCheck", "Figure", "Slot",
     "StudentView", "KeyView", "KINDS", "MISTAKE_CODES",
     "generate", "types", "problem_type", "resolve_options", "IllPosed", "Robot", "Joint", "named_robot",
 ]

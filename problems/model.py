@@ -1,15 +1,9 @@
-"""The data model of a generated problem, and its two views.
+"""The pieces of a generated problem: answer parts, their mistakes and checks, steps, figures, points.
 
-An :class:`Instance` is one variant of a problem type: the given data, the
-statement, the answer parts (each with its key, tolerance and named mistakes),
-the worked steps and a figure. Writers never walk it directly:
-
-- :meth:`Instance.student_view` is what a student may receive: the statement, the
-  given data, the figure and the answer slots (name, prompt, kind, shape, points,
-  choices). It is built *by construction* without answers, mistakes or steps, and
-  every student-facing writer (notebook workbooks, the PrairieLearn question panel,
-  exams, handouts) takes only a :class:`StudentView`.
-- :meth:`Instance.key_view` adds the answers and the worked steps, for keys.
+A problem's variant is an :class:`~kinegrade.problems.instance.Instance` made of these: each
+:class:`Part` carries its key, :class:`~kinegrade.problems.tolerance.Tolerance`, named
+:class:`Mistake` s, an :class:`IKCheck` for joint angles, and its points (a problem's points are
+shared among its parts by :func:`split_points`, the one rule every output uses).
 
 Everything is a frozen dataclass with a plain-JSON round trip (``to_dict`` /
 ``from_dict``): no NaN, no numpy scalars, arrays as nested lists. Answers are
@@ -18,12 +12,14 @@ Everything is a frozen dataclass with a plain-JSON round trip (``to_dict`` /
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
+from fractions import Fraction
 from enum import StrEnum
 
 import numpy as np
+
+from .tolerance import Tolerance, ToleranceMode
 
 
 class Kind(StrEnum):
@@ -124,33 +120,6 @@ def array2d(x) -> np.ndarray:
     a = a + 0.0
     a.setflags(write=False)
     return a
-
-
-@dataclass(frozen=True)
-class Tolerance:
-    """How a part is compared, with PrairieLearn's semantics.
-
-    ``relabs``: |x − y| ≤ atol + rtol·|y|. ``sigfig``/``decdig``: within ±0.51
-    of the last of ``digits`` significant figures / decimal digits.
-    """
-
-    mode: str = "relabs"
-    rtol: float = 1e-2
-    atol: float = 1e-8
-    digits: int = 2
-
-    def __post_init__(self):
-        if self.mode not in ("relabs", "sigfig", "decdig"):
-            raise ValueError(f"mode: expected 'relabs', 'sigfig' or 'decdig'; got {self.mode!r}")
-        if not (self.rtol >= 0 and self.atol >= 0 and int(self.digits) >= 1):
-            raise ValueError(f"tolerance: expected rtol, atol ≥ 0 and digits ≥ 1; got {self.rtol}, {self.atol}, {self.digits}")
-
-    def to_dict(self) -> dict:
-        return {"mode": self.mode, "rtol": self.rtol, "atol": self.atol, "digits": self.digits}
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "Tolerance":
-        return cls(d["mode"], float(d["rtol"]), float(d["atol"]), int(d["digits"]))
 
 
 @dataclass(frozen=True)
@@ -393,161 +362,6 @@ class Figure:
                    None if d.get("force") is None else tuple(d["force"]), d.get("force_frame", ""))
 
 
-# --- the two views ---------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Slot:
-    """An answer blank as a student sees it: no key, no mistakes.
-
-    ``rows`` and ``columns`` give the answer's shape; ``columns`` is None for a set of
-    solutions (their number is part of the answer).
-    """
-
-    name: str
-    prompt: str
-    kind: Kind
-    rows: int
-    columns: int | None
-    points: float
-    tolerance: Tolerance
-    choices: tuple = ()
-
-    def to_dict(self) -> dict:
-        return {"name": self.name, "prompt": self.prompt, "kind": self.kind.value, "rows": self.rows,
-                "columns": self.columns, "points": self.points, "tolerance": self.tolerance.to_dict(),
-                "choices": [c.to_dict() for c in self.choices]}
-
-
-@dataclass(frozen=True)
-class StudentView:
-    """What a student may receive of an instance: statement, given data, figure and answer slots.
-
-    It holds no answer, mistake, step, seed or option: nothing from which the key follows.
-    """
-
-    type: str
-    title: str
-    topic: str
-    statement: str
-    given: dict
-    figure: Figure | None
-    slots: tuple
-
-    def slot(self, name: str) -> Slot:
-        for s in self.slots:
-            if s.name == name:
-                return s
-        raise KeyError(f"no slot named {name!r}; slots are {[s.name for s in self.slots]}")
-
-    @property
-    def points(self) -> float:
-        return float(sum(s.points for s in self.slots))
-
-    def to_dict(self) -> dict:
-        return {"type": self.type, "title": self.title, "topic": self.topic, "statement": self.statement,
-                "given": plain(self.given), "figure": self.figure.to_dict() if self.figure else None,
-                "slots": [s.to_dict() for s in self.slots]}
-
-
-@dataclass(frozen=True)
-class KeyView:
-    """What a key shows: the student view, and for each slot its part (answer, mistakes), and the steps."""
-
-    student: StudentView
-    parts: tuple
-    steps: tuple
-    seed: int
-
-    def part(self, name: str) -> Part:
-        return next(p for p in self.parts if p.name == name)
-
-
-@dataclass(frozen=True)
-class Instance:
-    """One generated variant of a problem type.
-
-    Attributes
-    ----------
-    type : str
-        The problem type id (``"jacobian-space"``).
-    seed : int
-    options : dict
-        The options it was generated with (after defaults).
-    given : dict
-        The given data, exactly what a student receives, JSON-safe, with frame-named keys
-        (``S``, ``M``, ``theta``, ``theta_dot``, ``theta0``, ``T_sd``, ``dh``, ...). Never an
-        asked part: generation refuses a variant whose given data equals an answer.
-    statement : str
-        The problem text: Markdown with LaTeX math (:mod:`kinegrade.problems.text`).
-    parts : tuple of Part
-    steps : tuple of Step
-        The worked solution.
-    figure : Figure or None
-    title : str
-    topic : str
-    """
-
-    type: str
-    seed: int
-    options: dict
-    given: dict
-    statement: str
-    parts: tuple
-    steps: tuple = ()
-    figure: Figure | None = None
-    title: str = ""
-    topic: str = ""
-
-    def part(self, name: str) -> Part:
-        for p in self.parts:
-            if p.name == name:
-                return p
-        raise KeyError(f"no part named {name!r}; parts are {[p.name for p in self.parts]}")
-
-    @property
-    def points(self) -> float:
-        return float(sum(p.points for p in self.parts))
-
-    def student_view(self) -> StudentView:
-        """The statement, given data, figure and answer slots; nothing of the key."""
-        slots = tuple(
-            Slot(p.name, p.prompt, p.kind, p.answer.shape[0],
-                 None if p.kind == Kind.JOINT_ANGLE_SET else p.answer.shape[1], p.points, p.tolerance, p.choices)
-            for p in self.parts)
-        return StudentView(self.type, self.title, self.topic, self.statement, dict(self.given), self.figure, slots)
-
-    def key_view(self) -> KeyView:
-        """The student view with the answers, their mistakes and the worked steps."""
-        return KeyView(self.student_view(), self.parts, self.steps, self.seed)
-
-    def to_dict(self) -> dict:
-        return {
-            "type": self.type,
-            "seed": self.seed,
-            "options": plain(self.options),
-            "given": plain(self.given),
-            "statement": self.statement,
-            "parts": [p.to_dict() for p in self.parts],
-            "steps": [s.to_dict() for s in self.steps],
-            "figure": self.figure.to_dict() if self.figure is not None else None,
-            "title": self.title,
-            "topic": self.topic,
-        }
-
-    def to_json(self) -> str:
-        """Canonical JSON: sorted keys, so the same instance always gives the same bytes."""
-        return json.dumps(self.to_dict(), sort_keys=True, ensure_ascii=False, allow_nan=False, indent=1)
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "Instance":
-        return cls(
-            d["type"], int(d["seed"]), dict(d["options"]), dict(d["given"]), d["statement"],
-            tuple(Part.from_dict(p) for p in d["parts"]),
-            tuple(Step.from_dict(s) for s in d.get("steps", ())),
-            Figure.from_dict(d["figure"]) if d.get("figure") else None, d.get("title", ""), d.get("topic", ""),
-        )
-
-
 # --- building parts ------------------------------------------------------------------------
 
 def column(v) -> np.ndarray:
@@ -564,10 +378,10 @@ def tolerance_for(kind, answer) -> Tolerance:
     """
     kind = Kind(kind)
     if kind in (Kind.CHOICE, Kind.COUNT):
-        return Tolerance("relabs", 0.0, 0.1)
+        return Tolerance(ToleranceMode.RELABS, 0.0, 0.1)
     if kind.is_angles:
-        return Tolerance("relabs", 1e-2, 1e-2)
-    return Tolerance("relabs", 1e-2, 5e-3)
+        return Tolerance(ToleranceMode.RELABS, 1e-2, 1e-2)
+    return Tolerance(ToleranceMode.RELABS, 1e-2, 5e-3)
 
 
 def part(name, prompt, kind, answer, mistakes=(), points=1.0, **kw) -> Part:
@@ -583,3 +397,45 @@ def part(name, prompt, kind, answer, mistakes=(), points=1.0, **kw) -> Part:
         answer = answer.reshape(1, 1)
     tol = kw.pop("tolerance", None) or tolerance_for(kind, answer)
     return Part(name, prompt, Kind(kind), answer, tol, tuple(m for m in mistakes if m is not None), points, **kw)
+
+
+# --- points ---------------------------------------------------------------------------------
+
+def split_points(points: float, n: int) -> list:
+    """``points`` shared among ``n`` parts in printable amounts: halves if they go round, else tenths.
+
+    The shares sum to ``points`` exactly; larger shares come first.
+
+    Examples
+    --------
+    >>> split_points(5, 3), split_points(4, 2), split_points(1, 3)
+    ([2.0, 1.5, 1.5], [2.0, 2.0], [0.4, 0.3, 0.3])
+    """
+    if n < 1:
+        raise ValueError(f"n: expected at least one part; got {n}")
+    for unit in (0.5, 0.1):
+        units = round(points / unit)
+        if abs(units * unit - points) < 1e-9 and units >= n:
+            base, extra = divmod(units, n)
+            return [round((base + (1 if k < extra else 0)) * unit, 10) for k in range(n)]
+    return [points / n] * n
+
+
+def integer_weights(amounts) -> list:
+    """The smallest positive whole numbers in proportion to ``amounts`` (points, or points per entry).
+
+    PrairieLearn's element ``weight`` and Moodle's Cloze blank weights are whole numbers; these
+    weigh every part exactly as its points do (amounts are read as the decimals they print as).
+
+    Examples
+    --------
+    >>> integer_weights([2, 1.5, 1.5]), integer_weights([10]), integer_weights([0.4, 0.3, 0.3])
+    ([4, 3, 3], [1], [4, 3, 3])
+    """
+    shares = [x if isinstance(x, Fraction) else Fraction(str(float(x))) for x in amounts]
+    if not shares:
+        return []
+    scale = math.lcm(*[s.denominator for s in shares])
+    ints = [int(s * scale) for s in shares]
+    g = math.gcd(*ints) if any(ints) else 1
+    return [max(1, v // g) for v in ints]

@@ -17,7 +17,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .mistakes import implicit_mistakes
-from .model import Figure, Instance, Kind, Part
+from .instance import Instance
+from .model import Figure, Kind, Part
 
 MAX_DRAWS = 1000
 

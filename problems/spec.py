@@ -34,10 +34,10 @@ import hmac
 import os
 import re
 import tomllib
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
-from .model import Instance
+from .instance import Instance
 from .registry import generate, problem_type, resolve_options
 
 TOP_KEYS = {"title", "id", "course", "secret", "secret_file", "secret_env", "problems", "prairielearn", "paper"}
@@ -60,6 +60,10 @@ class ProblemSpec:
     options: dict
     working_space: float | None = None  # cm of room for working before each answer box on paper (None: the spec's)
     workspace: bool = False  # PrairieLearn: a Jupyter workspace question
+
+    def instance(self, seed: int) -> Instance:
+        """The variant drawn from ``seed``, worth this problem's points (shared among its parts as every output shares them)."""
+        return generate(self.type, seed, **self.options).with_points(self.points)
 
 
 @dataclass(frozen=True)
@@ -296,37 +300,10 @@ def quiz_seed(secret: bytes, assignment: str, variant: int, problem: str) -> int
     return int.from_bytes(digest[:8], "big") >> 1
 
 
-def split_points(points: float, n: int) -> list:
-    """``points`` shared among ``n`` parts in printable amounts: halves if they go round, else tenths.
-
-    The shares sum to ``points`` exactly; larger shares come first.
-
-    Examples
-    --------
-    >>> split_points(5, 3), split_points(4, 2), split_points(1, 3)
-    ([2.0, 1.5, 1.5], [2.0, 2.0], [0.4, 0.3, 0.3])
-    """
-    if n < 1:
-        raise ValueError(f"n: expected at least one part; got {n}")
-    for unit in (0.5, 0.1):
-        units = round(points / unit)
-        if abs(units * unit - points) < 1e-9 and units >= n:
-            base, extra = divmod(units, n)
-            return [round((base + (1 if k < extra else 0)) * unit, 10) for k in range(n)]
-    return [points / n] * n
-
-
-def with_points(instance: Instance, points: float) -> Instance:
-    """The instance with ``points`` shared among its parts (:func:`split_points`)."""
-    shares = split_points(points, len(instance.parts))
-    return replace(instance, parts=tuple(replace(p, points=x) for p, x in zip(instance.parts, shares)))
-
-
 def instance_for(spec: Spec, problem_index: int, student: str) -> Instance:
     """The variant of problem ``problem_index`` for ``student``."""
     p = spec.problems[problem_index]
-    seed = student_seed(spec.secret, spec.slug, student, p.id)
-    return with_points(generate(p.type, seed, **p.options), p.points)
+    return p.instance(student_seed(spec.secret, spec.slug, student, p.id))
 
 
 def instances_for(spec: Spec, student: str) -> list:
@@ -336,17 +313,13 @@ def instances_for(spec: Spec, student: str) -> list:
 
 def exam_instances(spec: Spec, version: int) -> list:
     """Every problem of the assignment, as exam version ``version`` (1, 2, ...)."""
-    out = []
-    for k, p in enumerate(spec.problems):
-        seed = exam_seed(spec.secret, spec.slug, version, p.id)
-        out.append(with_points(generate(p.type, seed, **p.options), p.points))
-    return out
+    return [p.instance(exam_seed(spec.secret, spec.slug, version, p.id)) for p in spec.problems]
 
 
 def quiz_instance(spec: Spec, problem_index: int, variant: int) -> Instance:
     """Variant ``variant`` (1, 2, ...) of problem ``problem_index`` in a quiz bank."""
     p = spec.problems[problem_index]
-    return with_points(generate(p.type, quiz_seed(spec.secret, spec.slug, variant, p.id), **p.options), p.points)
+    return p.instance(quiz_seed(spec.secret, spec.slug, variant, p.id))
 
 
 def example_spec_path(name: str) -> Path:

@@ -199,7 +199,7 @@ def test_each_part_label_sits_on_the_page_of_its_answer_box(exam):
 
 
 def test_points_split_into_printable_amounts():
-    from kinegrade.problems.spec import split_points, with_points
+    from kinegrade.problems.model import split_points
     from kinegrade import problems
 
     for total, n in [(5, 3), (10, 3), (1, 3), (7, 2), (2.5, 4), (3, 8)]:
@@ -207,7 +207,7 @@ def test_points_split_into_printable_amounts():
         assert abs(sum(shares) - total) < 1e-9 and all(round(x, 1) == x for x in shares) and min(shares) > 0
         assert max(shares) - min(shares) <= 0.5 + 1e-9
     assert split_points(5, 3) == [2.0, 1.5, 1.5]
-    inst = with_points(problems.generate("singularities", seed=1), 5)
+    inst = problems.generate("singularities", seed=1).with_points(5)
     assert [p.points for p in inst.parts] == [2.0, 1.5, 1.5]
 
 

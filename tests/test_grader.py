@@ -129,6 +129,28 @@ def test_sigfig_and_decdig_bounds_are_strict_at_0_51():
     assert not entries_ok([[1.236]], [[1.23]], "decdig", digits=2).all()
 
 
+@settings(max_examples=300, deadline=None)
+@given(mode=st.sampled_from(["relabs", "sigfig", "decdig"]), key=st.floats(-1e4, 1e4), offset=st.floats(-2, 2),
+       digits=st.integers(1, 5), rtol=st.floats(0, 0.1), atol=st.floats(0, 0.1))
+def test_a_tolerance_accepts_exactly_what_its_bound_allows(mode, key, offset, digits, rtol, atol):
+    """The margin an LMS blank is given (bound) is the margin the grader applies (accepts): one rule, two askers."""
+    t = Tolerance(mode, rtol, atol, digits)
+    bound = float(t.bound([[key]])[0, 0])
+    sub = key + offset * bound
+    within = abs(sub - key) <= bound if mode == "relabs" else abs(sub - key) < bound
+    assert bool(t.accepts([[sub]], [[key]])[0, 0]) == within
+    assert bool(t.accepts([[sub]], [[key]])[0, 0]) == bool(entries_ok([[sub]], [[key]], mode, rtol, atol, digits)[0, 0])
+
+
+def test_a_tolerance_states_itself():
+    relabs, sigfig, decdig = Tolerance("relabs", 1e-2, 5e-3), Tolerance("sigfig", digits=3), Tolerance("decdig", digits=2)
+    assert [t.words() for t in (relabs, sigfig, decdig)] == ["within 1% or ±0.005", "to 3 significant figures",
+                                                             "to 2 decimal places"]
+    assert Tolerance.from_dict(sigfig.to_dict()) == sigfig and sigfig.to_dict()["mode"] == "sigfig"
+    with pytest.raises(ValueError, match="mode: expected 'relabs', 'sigfig' or 'decdig'; got 'abs'"):
+        Tolerance("abs")
+
+
 # --- shapes ----------------------------------------------------------------------------
 
 COL = Part("v", "?", "vector", [[1.0], [2.0], [3.0]], Tolerance("relabs", 1e-2, 1e-3))

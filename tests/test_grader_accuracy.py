@@ -15,7 +15,6 @@ from hypothesis import given, settings, strategies as st
 
 from kinegrade import problems
 from kinegrade.grader import grade
-from kinegrade.grader.compare import values_ok
 from mistake_builders import all_mistakes, significant
 
 SEEDS = range(12)
@@ -80,11 +79,6 @@ def test_classic_mistakes_never_pass_and_are_named(type_id):
                 assert g.diagnosis == code, (inst.type, inst.seed, inst.options, name, code, g.diagnosis, g.feedback)
 
 
-def part_tol(part):
-    t = part.tolerance
-    return (t.mode, t.rtol, t.atol, t.digits)
-
-
 def _equivalent(part, wrong):
     """The 'mistake' is the key itself here (angles compared modulo 2π, a set as a set)."""
     a = part.answer
@@ -96,7 +90,7 @@ def _equivalent(part, wrong):
             return all(any(np.abs((wrong[:, c] - a[:, k] + np.pi) % (2 * np.pi) - np.pi).max() < 1e-2 for k in range(a.shape[1]))
                        for c in range(a.shape[1]))
         return bool(np.abs(d).max() < 1e-2)
-    return bool(values_ok(wrong, a, part_tol(part)).all())
+    return bool(part.tolerance.accepts(wrong, a).all())
 
 
 def test_rows_for_columns_and_solution_sets_typed_as_rows_are_read_with_a_note():

@@ -1,7 +1,6 @@
 """The Gradescope autograder: autograder.zip's layout, and run_autograder on folders laid out as Gradescope lays them out."""
 
 import json
-import os
 import subprocess
 import sys
 import zipfile
@@ -13,6 +12,7 @@ from kinegrade.cli import main
 from kinegrade.notebooks import gradescope
 from kinegrade.notebooks.gradescope import autograder_zip, gradescope_config, match_student, write_gradescope
 from kinegrade.problems.spec import spec_from_dict
+from gradescope_layout import layout as _layout, run as _run
 
 pytestmark = pytest.mark.xdist_group("sandbox")
 
@@ -26,33 +26,6 @@ def course(tmp_path_factory):
     base = tmp_path_factory.mktemp("gs")
     paths = write_gradescope(SPEC, ROSTER, base / "out", gradescope_config(), execute_solutions=False)
     return base, paths
-
-
-def _layout(base, paths, name, notebook_bytes, users, filename="hw.ipynb"):
-    """A folder as Gradescope lays it out: source/ (the unzipped autograder), submission/, metadata, results/."""
-    root = base / name
-    (root / "source").mkdir(parents=True)
-    with zipfile.ZipFile(paths["autograder"]) as z:
-        for info in z.infolist():
-            target = root / "source" / info.filename
-            target.parent.mkdir(parents=True, exist_ok=True)
-            target.write_bytes(z.read(info))
-            os.chmod(target, (info.external_attr >> 16) & 0o777)
-    (root / "submission").mkdir()
-    if notebook_bytes is not None:
-        (root / "submission" / filename).write_bytes(notebook_bytes)
-    (root / "results").mkdir()
-    (root / "submission_metadata.json").write_text(json.dumps({"id": 1, "users": users}))
-    return root
-
-
-def _run(root):
-    env = {"PATH": os.environ.get("PATH", "/usr/bin:/bin"), "KINEGRADE_GRADESCOPE_ROOT": str(root),
-           "KINEGRADE_PYTHON": sys.executable}
-    r = subprocess.run(["bash", str(root / "source" / "run_autograder")], capture_output=True, text=True, env=env,
-                       timeout=300)
-    path = root / "results" / "results.json"
-    return r, (json.loads(path.read_text()) if path.exists() else None)
 
 
 def _solution(paths, sid):

@@ -14,10 +14,10 @@ import pytest
 
 from kinegrade.cli import main
 from kinegrade.grader import grade
-from kinegrade.moodle.export import entry_tolerance, number_text, quiz_xml, write_moodle
+from kinegrade.moodle.export import number_text, quiz_xml, write_moodle
 from kinegrade.problems import generate
 from kinegrade.problems.model import Kind
-from kinegrade.problems.spec import example_spec_path, load_spec, quiz_seed, spec_from_dict, with_points
+from kinegrade.problems.spec import example_spec_path, load_spec, quiz_seed, spec_from_dict
 
 VARIANTS = 2
 MARKER = re.compile(r"\{(\d+):([A-Z]+):([^}]*)\}")
@@ -32,7 +32,7 @@ def demo():
 
 def _key_instance(spec, k, v):
     p = spec.problems[k]
-    return with_points(generate(p.type, quiz_seed(spec.secret, spec.slug, v, p.id), **p.options), p.points)
+    return generate(p.type, quiz_seed(spec.secret, spec.slug, v, p.id), **p.options).with_points(p.points)
 
 
 def _questions(root):
@@ -195,5 +195,6 @@ def test_numbers_are_plain_decimals():
     assert [number_text(x) for x in (1e-8, -2.5, 0.0, -0.0, 123456.789)] == ["0.00000001", "-2.5", "0", "0", "123456.789"]
     from kinegrade.problems.model import Tolerance
 
-    assert entry_tolerance(-3.0, Tolerance("relabs", 1e-2, 1e-3)) == pytest.approx(0.031)
-    assert entry_tolerance(0.0123, Tolerance("sigfig", 0, 0, 2)) == pytest.approx(0.51e-3)
+    assert float(Tolerance("relabs", 1e-2, 1e-3).bound(-3.0)) == pytest.approx(0.031)
+    assert float(Tolerance("sigfig", 0, 0, 2).bound(0.0123)) == pytest.approx(0.51e-3)
+    assert float(Tolerance("decdig", 0, 0, 3).bound(12.5)) == pytest.approx(0.51e-3)

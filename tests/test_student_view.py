@@ -23,7 +23,8 @@ from kinegrade.prairielearn import runtime
 from kinegrade.prairielearn.worker import element_prepare, elements, render_mustache
 from kinegrade.prairielearn.workspace import workspace_files
 from kinegrade.problems.figures import render_svg
-from kinegrade.problems.model import Kind, StudentView
+from kinegrade.problems.instance import StudentView
+from kinegrade.problems.model import Kind
 from kinegrade.problems.spec import spec_from_dict
 from kinegrade.problems.text import row, tex
 from kinegrade.render.answers import python_literal, typed
@@ -41,9 +42,9 @@ def _pl_panel(inst):
     data = {"params": {}, "correct_answers": {}, "variant_seed": 0, "options": {}}
     runtime._instance_cached.cache_clear()
     original = runtime.instance_of
-    runtime.instance_of = lambda d, t, o: inst  # the panel of this very instance
+    runtime.instance_of = lambda d, t, o, p: inst  # the panel of this very instance
     try:
-        runtime.generate(data, inst.type, inst.options)
+        runtime.generate(data, inst.type, inst.options, inst.points)
     finally:
         runtime.instance_of = original
     html = render_mustache(QUESTION_HTML.replace("[[ title | e ]]", inst.title), [data])
@@ -196,9 +197,9 @@ def test_every_output_prints_the_number_the_grader_accepts():
                    "submitted_answers": {part.name: correct["key"]}, "format_errors": {}, "partial_scores": {},
                    "score": 0.0, "feedback": {}, "raw_submitted_answers": {}}
             original = runtime.instance_of
-            runtime.instance_of = lambda d, t, o: inst
+            runtime.instance_of = lambda d, t, o, p: inst
             try:
-                runtime.grade(sub, inst.type, inst.options)
+                runtime.grade(sub, inst.type, inst.options, inst.points)
             finally:
                 runtime.instance_of = original
             assert sub["partial_scores"][part.name]["score"] == 1.0

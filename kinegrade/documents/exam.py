@@ -4,7 +4,7 @@
         DIR/version-<k>/exam.tex, exam.pdf, key.tex, key.pdf, figures.pdf (a page per figure); DIR/versions.csv
 
 Exam versions have their own seeds (``exam_instances``), apart from the students' homework
-variants. The exam document is built from :class:`~kinegrade.problems.model.StudentView`
+variants. The exam document is built from :class:`~kinegrade.problems.instance.StudentView`
 objects, so it cannot print an answer; the key from the matching key views.
 """
 
@@ -20,7 +20,8 @@ from pathlib import Path
 from ..files import atomic_write
 from ..progress import Progress
 from ..problems.figures.mpl import render_pages
-from ..problems.model import KeyView, Kind, StudentView
+from ..problems.instance import KeyView, StudentView
+from ..problems.model import Kind
 from ..problems.spec import Spec, exam_instances
 from ..render.answers import answer_latex, symbol
 from ..render.latex import fit, inline_latex, markdown_latex, points, steps_latex, text
@@ -39,7 +40,7 @@ def working_space(slot, cm=None) -> float:
 
     Examples
     --------
-    >>> from kinegrade.problems.model import Kind, Slot, Tolerance
+    >>> from kinegrade.problems.instance import Kind, Slot, Tolerance
     >>> working_space(Slot("T", "", Kind.MATRIX, 4, 4, 1.0, Tolerance())), working_space(Slot("c", "", Kind.CHOICE, 1, 1, 1.0, Tolerance()))
     (5.0, 0.0)
     """

@@ -4,7 +4,7 @@
         DIR/<student>.pdf, <student>.tex, <student>.md, DIR/figures/ (PNGs, and <student>.pdf a page
         per figure); one sample variant without a roster
 
-Built from :class:`~kinegrade.problems.model.StudentView` objects only: statements, figures,
+Built from :class:`~kinegrade.problems.instance.StudentView` objects only: statements, figures,
 given data and answer space. The sample variant is the one ``kinegrade key`` writes without a
 roster, so a handout and its key match.
 """
@@ -18,7 +18,7 @@ from pathlib import Path
 from ..files import atomic_write
 from ..progress import Progress
 from ..problems.figures.mpl import render as render_figure
-from ..problems.model import StudentView
+from ..problems.instance import StudentView
 from ..problems.spec import Spec, instances_for
 from ..render.answers import shape_words
 from ..render.markdown import inline_markdown, markdown_text

@@ -8,7 +8,8 @@ from pathlib import Path
 from ..files import atomic_write
 from ..problems.figures import render_svg
 from ..problems.figures.mpl import render as render_figure
-from ..problems.model import Instance, Kind
+from ..problems.instance import Instance
+from ..problems.model import Kind
 from ..render.answers import answer_latex, symbol, typed
 from ..render.markdown import inline_markdown, markdown_text, steps_markdown
 from ..templating import render

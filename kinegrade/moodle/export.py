@@ -23,7 +23,6 @@ problems with such parts are left out, and :func:`write_moodle` says which.
 from __future__ import annotations
 
 import base64
-import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from fractions import Fraction
@@ -33,7 +32,7 @@ import numpy as np
 
 from ..files import atomic_write
 from ..problems.figures.mpl import render as render_figure
-from ..problems.model import Kind
+from ..problems.model import Kind, integer_weights
 from ..problems.spec import Spec, quiz_instance
 from ..render.answers import cloze_help, shown
 from ..render.html import escape, inline_html, markdown_html, steps_html
@@ -65,23 +64,6 @@ def number_text(x: float) -> str:
     return np.format_float_positional(x, precision=12, unique=False, fractional=False, trim="-")
 
 
-def entry_tolerance(value: float, tolerance) -> float:
-    """The absolute tolerance Moodle is given for one entry, equal to the part's rule at that key value.
-
-    Examples
-    --------
-    >>> from kinegrade.problems.model import Tolerance
-    >>> entry_tolerance(2.0, Tolerance("relabs", 1e-2, 5e-3))
-    0.025
-    """
-    if tolerance.mode == "relabs":
-        return float(tolerance.atol + tolerance.rtol * abs(value))
-    if tolerance.mode == "decdig":
-        return 0.51 * 10.0 ** (-tolerance.digits)
-    n = tolerance.digits - 1 - (0 if value == 0 else math.floor(math.log10(abs(value))))
-    return 0.51 * 10.0 ** (-n)
-
-
 def unsupported(part) -> str | None:
     """Why a part cannot be a Cloze blank, or None."""
     if part.kind.is_angles or part.check is not None:
@@ -92,11 +74,7 @@ def unsupported(part) -> str | None:
 
 def _weights(parts) -> list:
     """Integer Cloze weights per entry of each part, in proportion to the part's points over its entries."""
-    shares = [Fraction(str(p.points)) / max(1, p.answer.size) for p in parts]
-    scale = math.lcm(*[s.denominator for s in shares]) if shares else 1
-    ints = [int(s * scale) for s in shares]
-    g = math.gcd(*ints) if ints and any(ints) else 1
-    return [max(1, v // g) for v in ints]
+    return integer_weights([Fraction(str(p.points)) / max(1, p.answer.size) for p in parts])
 
 
 def _numerical(weight: int, value: float, tol: float) -> str:
@@ -113,8 +91,8 @@ def _blank(part, slot, weight: int) -> str:
     if slot.kind == Kind.COUNT:
         return _numerical(weight, float(round(key[0, 0])), 0.0)
     if slot.kind.is_number:
-        return _numerical(weight, key[0, 0], entry_tolerance(key[0, 0], slot.tolerance))
-    rows = "".join("<tr>" + "".join(f'<td style="padding:2px 4px">{_numerical(weight, v, entry_tolerance(v, slot.tolerance))}</td>'
+        return _numerical(weight, key[0, 0], float(slot.tolerance.bound(key[0, 0])))
+    rows = "".join("<tr>" + "".join(f'<td style="padding:2px 4px">{_numerical(weight, v, float(slot.tolerance.bound(v)))}</td>'
                                     for v in row) + "</tr>" for row in key)
     return ('<table style="border-left:2px solid #333;border-right:2px solid #333;border-collapse:separate;'
             f'display:inline-table;vertical-align:middle"><tbody>{rows}</tbody></table>')

@@ -28,7 +28,7 @@ from nbformat.v4 import new_notebook
 
 from ..files import atomic_write, validate_ids
 from ..problems.figures.mpl import render as render_figure
-from ..problems.model import StudentView
+from ..problems.instance import StudentView
 from ..problems.spec import Spec, instances_for
 from ..render.answers import parameter_code, python_literal, shape_words
 from ..render.markdown import inline_markdown, markdown_text, steps_markdown

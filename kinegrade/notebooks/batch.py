@@ -28,7 +28,7 @@ from pathlib import Path
 
 from ..files import atomic_write, read_json
 from ..grader import grade_instance
-from ..problems.model import Instance
+from ..problems.instance import Instance
 from .answers import decode
 from .feedback import feedback, safe_feedback
 from .gradebook import key_points, write_gradebook

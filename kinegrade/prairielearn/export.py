@@ -40,7 +40,7 @@ RUNTIME = (
     "reference/__init__.py", "reference/_checks.py", "reference/_kernels.py", "reference/analytic_ik.py",
     "reference/dh.py", "reference/ik.py", "reference/poe.py", "reference/se3.py",
     "reference/statics.py", "reference/velocity.py",
-    "problems/__init__.py", "problems/model.py", "problems/registry.py", "problems/robots.py", "problems/options.py",
+    "problems/__init__.py", "problems/model.py", "problems/tolerance.py", "problems/instance.py", "problems/registry.py", "problems/robots.py", "problems/options.py",
     "problems/text.py", "problems/steps.py", "problems/closed_form_steps.py", "problems/mistakes.py", "problems/solution_sets.py", "problems/figures/__init__.py",
     "problems/catalogue/__init__.py", "problems/catalogue/screws.py", "problems/catalogue/poe.py",
     "problems/catalogue/jacobians.py", "problems/catalogue/dh.py", "problems/catalogue/velocity.py",
@@ -219,6 +219,7 @@ def export_course(spec: Spec, out_dir, workspace: bool = False) -> ExportReport:
         docstring_title = p.title.replace("\\", "/").replace('"""', "'''")
         atomic_write(qdir / "server.py", render("prairielearn", "prairielearn/server.py.j2", title=docstring_title, type=p.type,
                                                 version=__version__, runtime=rid, options=repr(dict(sorted(p.options.items()))),
+                                                points=repr(float(p.points)),
                                                 workspace=ws))
         qids.append(qid)
     removed = []

@@ -279,16 +279,17 @@ def element_test(data, tag, attrs):
     """The element's own test(): a correct, incorrect or invalid raw answer and its expected score."""
     name = attrs["answers-name"]
     kind = data["test_type"]
+    weight = int(attrs.get("weight", 1))
     true = data["correct_answers"].get(name)
     if tag == "pl-multiple-choice":
         keys = [o["key"] for o in data["params"].get(name, [])]
         right = true["key"] if isinstance(true, dict) else None
         if kind == "correct" and right:
             data["raw_submitted_answers"][name] = right
-            data["partial_scores"][name] = {"score": 1.0, "weight": 1}
+            data["partial_scores"][name] = {"score": 1.0, "weight": weight}
         elif kind == "incorrect" and len(keys) > 1:
             data["raw_submitted_answers"][name] = next(k for k in keys if k != right)
-            data["partial_scores"][name] = {"score": 0.0, "weight": 1}
+            data["partial_scores"][name] = {"score": 0.0, "weight": weight}
         else:
             data["raw_submitted_answers"][name] = "0"
             data["format_errors"][name] = "INVALID choice"
@@ -298,10 +299,10 @@ def element_test(data, tag, attrs):
     a = from_json(true)
     if kind == "correct":
         data["raw_submitted_answers"][name] = typed(a)
-        data["partial_scores"][name] = {"score": 1.0, "weight": 1}
+        data["partial_scores"][name] = {"score": 1.0, "weight": weight}
     elif kind == "incorrect":
         data["raw_submitted_answers"][name] = typed(np.round(a + 1000.0 + np.abs(a)) if tag == "pl-integer-input" else a + 1000.0 + np.abs(a))
-        data["partial_scores"][name] = {"score": 0.0, "weight": 1}
+        data["partial_scores"][name] = {"score": 0.0, "weight": weight}
     else:
         data["raw_submitted_answers"][name] = "[1, 2" if tag == "pl-matrix-input" else "one and a half"
         data["format_errors"][name] = "invalid"

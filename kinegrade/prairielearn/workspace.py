@@ -16,7 +16,8 @@ from __future__ import annotations
 
 import json
 
-from ..problems.model import Kind, StudentView
+from ..problems.instance import StudentView
+from ..problems.model import Kind
 from ..render.answers import parameter_code, shape_words
 from ..render.markdown import inline_markdown, markdown_text
 

@@ -136,31 +136,15 @@ def shape_words(slot) -> str:
     return f"a {slot.rows}×{slot.columns} matrix"
 
 
-def tolerance_words(tolerance) -> str:
-    """The stated tolerance, as the grader applies it.
-
-    Examples
-    --------
-    >>> from kinegrade.problems.model import Tolerance
-    >>> tolerance_words(Tolerance("relabs", 1e-2, 5e-3))
-    'within 1% or ±0.005'
-    """
-    if tolerance.mode == "relabs":
-        return f"within {tolerance.rtol * 100:g}% or ±{tolerance.atol:g}"
-    if tolerance.mode == "sigfig":
-        return f"to {tolerance.digits} significant figures"
-    return f"to {tolerance.digits} decimal places"
-
-
 def shape_help(slot) -> str:
     """The one typing rule of an online form (PrairieLearn), for this slot, with the tolerance it is graded to."""
     if slot.kind == Kind.CHOICE:
         return "Choose one option."
     if slot.kind == Kind.COUNT:
         return "A whole number."
-    graded = f"Graded {tolerance_words(slot.tolerance)} ({'each angle, modulo 2π' if slot.kind.is_angles else 'each entry'})."
+    graded = f"Graded {slot.tolerance.words()} ({'each angle, modulo 2π' if slot.kind.is_angles else 'each entry'})."
     if slot.kind == Kind.SCALAR:
-        return f"A number; arithmetic such as pi/2 or sqrt(3)/2 is fine. Graded {tolerance_words(slot.tolerance)}."
+        return f"A number; arithmetic such as pi/2 or sqrt(3)/2 is fine. Graded {slot.tolerance.words()}."
     rule = f"Arithmetic such as pi/2 or sqrt(3)/2 is fine in entries. {graded}"
     if slot.kind == Kind.JOINT_ANGLE_SET:
         return (f"One solution per column: {slot.rows} rows, as many columns as solutions, e.g. [[a1, b1], [a2, b2], ...] "
@@ -175,7 +159,7 @@ def cloze_help(slot) -> str:
 
     Examples
     --------
-    >>> from kinegrade.problems.model import Kind, Slot, Tolerance
+    >>> from kinegrade.problems.instance import Kind, Slot, Tolerance
     >>> cloze_help(Slot("J_s", "?", Kind.JACOBIAN, 6, 3, 2.0, Tolerance("relabs", 1e-2, 5e-3)))
     'Decimal numbers, each entry graded within 1% or ±0.005 and marked on its own.'
     """
@@ -183,7 +167,7 @@ def cloze_help(slot) -> str:
         return "Choose the number of your answer."
     if slot.kind == Kind.COUNT:
         return "A whole number."
-    rule = f"graded {tolerance_words(slot.tolerance)}"
+    rule = f"graded {slot.tolerance.words()}"
     if slot.kind.is_number:
         return f"A decimal number, {rule}."
     return f"Decimal numbers, each entry {rule} and marked on its own."

@@ -10,24 +10,25 @@ from kinegrade_pl.prairielearn import runtime
 RUNTIME = "<the runtime id>"  # the runtime this question was exported with
 TYPE = "jacobian-space"
 OPTIONS = {'joints': 'RRPR', 'n': 3, 'robot': 'random'}
+POINTS = 10.0  # the problem's points, shared among its parts as in every output (each element's weight)
 WORKSPACE = False  # a Jupyter workspace question: each variant's workbook and ikin_api.py
 
 
 def generate(data):
-    runtime.generate(data, TYPE, OPTIONS, workspace=WORKSPACE)
+    runtime.generate(data, TYPE, OPTIONS, POINTS, workspace=WORKSPACE)
 
 
 def parse(data):
-    runtime.parse(data, TYPE, OPTIONS)
+    runtime.parse(data, TYPE, OPTIONS, POINTS)
 
 
 def grade(data):
-    runtime.grade(data, TYPE, OPTIONS)
+    runtime.grade(data, TYPE, OPTIONS, POINTS)
 
 
 def test(data):
-    runtime.test(data, TYPE, OPTIONS)
+    runtime.test(data, TYPE, OPTIONS, POINTS)
 
 
 def file(data):
-    return runtime.file(data, TYPE, OPTIONS)
+    return runtime.file(data, TYPE, OPTIONS, POINTS)
