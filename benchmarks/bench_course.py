@@ -75,7 +75,7 @@ def main():
         t0 = time.perf_counter()
         r = grade_notebooks(subs, paths["key"], base / "graded", jobs=args.jobs, progress=False)
         rows.append((f"notebooks grade --jobs {args.jobs} (sandboxed)", time.perf_counter() - t0))
-        assert all(row["total"] == row["max"] for row in r["rows"]), "every solution should score full marks"
+        assert all(row.total == row.max for row in r["rows"]), "every solution should score full marks"
         t0 = time.perf_counter()
         write_exam(spec, 3, base / "exam")
         exam = time.perf_counter() - t0

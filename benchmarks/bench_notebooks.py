@@ -51,7 +51,7 @@ def main():
             t0 = time.perf_counter()
             r = grade_notebooks(subs, paths["key"], base / f"out{jobs}", jobs=jobs, progress=False)
             results[jobs] = time.perf_counter() - t0
-            assert all(row["total"] == row["max"] for row in r["rows"]), "every solution should score full marks"
+            assert all(row.total == row.max for row in r["rows"]), "every solution should score full marks"
         kind = detect_sandbox()
         print(f"{args.n} notebooks (the jacobians spec, 3 problems, 4 answers each); sandbox: {describe_sandbox(kind)}")
         print(f"{'run':42s}{'seconds':>9s}{'per minute':>12s}{'vs plain':>10s}")

@@ -11,6 +11,7 @@ import pytest
 from kinegrade.cli import main
 from kinegrade.notebooks import gradescope
 from kinegrade.notebooks.gradescope import autograder_zip, gradescope_config, match_student, write_gradescope
+from kinegrade.notebooks.results import Status, StudentResult
 from kinegrade.problems.spec import spec_from_dict
 from gradescope_layout import layout as _layout, run as _run
 
@@ -118,7 +119,7 @@ def test_no_grade_is_invented_when_the_sandbox_or_the_grader_fails(course, monke
     monkeypatch.undo()
     root = _layout(base, paths, "error", right, [{"email": "ada@uni.edu"}])
     monkeypatch.setattr("kinegrade.notebooks.batch.grade_submission",
-                        lambda job: {"status": "grader error: RuntimeError: boom", "total": 0.0, "parts": {}})
+                        lambda job: (StudentResult(job.student, Status.GRADER_ERROR, "RuntimeError: boom"), "", ""))
     assert gradescope.run(root) == 3 and not (root / "results" / "results.json").exists()
     assert gradescope.main(["--root", str(base / "nowhere")]) == 1
 

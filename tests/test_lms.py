@@ -5,7 +5,9 @@ import io
 
 import pytest
 
+from kinegrade.grader import Grade
 from kinegrade.notebooks.lms import CANVAS_COLUMNS, canvas_csv, grade_cell, lms_csv, moodle_csv
+from kinegrade.notebooks.results import PartResult, Status, StudentResult
 
 
 def _key(fields, columns, title="HW 3: Jacobians"):
@@ -14,9 +16,14 @@ def _key(fields, columns, title="HW 3: Jacobians"):
             "roster_columns": columns, "problems": [{"points": 6}, {"points": 4.5}]}
 
 
-ROWS = {"ada": {"status": "ok", "total": 9.5}, "bob": {"status": "missing submission", "total": 0},
-        "cy": {"status": "grader error: RuntimeError: x", "total": 0},
-        "dee": {"status": "the kernel was killed (CPU or memory limit) in cell 4", "total": 3}}
+def _result(sid, status, points=0.0, detail=""):
+    parts = {"p1_J_s": PartResult.of("p1_J_s", 0, "J_s", points, 10.5, Grade(points / 10.5, ""))} if points else {}
+    return StudentResult(sid, status, detail, parts=parts, max=10.5)
+
+
+ROWS = {"ada": _result("ada", Status.OK, 9.5), "bob": _result("bob", Status.MISSING),
+        "cy": _result("cy", Status.GRADER_ERROR, detail="RuntimeError: x"),
+        "dee": _result("dee", Status.KERNEL_FAILED, 3, "the kernel was killed (CPU or memory limit) in cell 4")}
 
 
 def _read(text):
@@ -55,10 +62,12 @@ def test_moodle_keeps_every_roster_column_and_needs_an_identifier():
 
 
 def test_grade_cells_and_bad_names():
-    assert grade_cell({"status": "ok", "total": 2.0}) == "2"
-    assert grade_cell({"status": "this is the workbook made for bob, not for this student: not graded", "total": 0}) == "0"
-    assert grade_cell({"status": "not a regular file (a symbolic link): not graded", "total": 0}) == "0"
-    assert grade_cell({"status": "this notebook was made for another version of the assignment (another key): not graded",
-                       "total": 0}) == ""
+    assert grade_cell(_result("a", Status.OK, 2.0)) == "2"
+    assert grade_cell(_result("a", Status.OTHER_STUDENT, detail="this is the workbook made for bob: not graded")) == "0"
+    assert grade_cell(_result("a", Status.REJECTED_FILE, detail="not a regular file (a symbolic link): not graded")) == "0"
+    assert grade_cell(_result("a", Status.OTHER_KEY, detail="made for another version (another key): not graded")) == ""
+    assert grade_cell(_result("a", Status.NOT_ATTEMPTED)) == "0" and grade_cell(None) == ""
+    # the decision is the status's, not its wording: a grader error that happens to read "ok" is still no grade
+    assert grade_cell(_result("a", Status.GRADER_ERROR, detail="ok")) == ""
     with pytest.raises(ValueError, match="--lms: expected one of canvas, moodle; got 'blackboard'"):
         lms_csv("blackboard", _key([], {"ada": {}}), ROWS)

@@ -18,9 +18,10 @@ import pytest
 import notebook_attacks as A
 from kinegrade.cli import main
 from kinegrade.notebooks.assign import assign
-from kinegrade.notebooks.batch import grade_notebooks
+from kinegrade.notebooks.batch import grade_notebooks, key_digest
 from kinegrade.notebooks.feedback import STYLE_HASH, feedback
 from kinegrade.notebooks.gradebook import diagnosis_chart
+from kinegrade.notebooks.results import Status, StudentResult
 from kinegrade.notebooks.sandbox import detect_sandbox
 from kinegrade.notebooks.submissions import Rejected, read_notebook
 from kinegrade.problems.spec import example_spec_path, load_spec, spec_from_dict
@@ -90,7 +91,7 @@ def batch(tmp_path_factory):
         nbformat.write(sol("honest3"), subs / "\x1b[2J\x1b[HALL GRADED 50-50.ipynb")
         out = base / "out"
         report = grade_notebooks(subs, paths["key"], out, jobs=2, timeout=40, cell_timeout=4, progress=False)
-    rows = {r["student"]: r for r in report["rows"]}
+    rows = {r.student: r for r in report["rows"]}
     return {"report": report, "rows": rows, "out": out, "paths": paths, "subs": subs, "base": base}
 
 
@@ -104,8 +105,8 @@ def _spec_file(base, spec):
 
 def test_honest_students_keep_full_marks_and_every_row_is_written(batch):
     for sid in HONEST + ["jsmith", "klee", "Ada.Lovelace@uni.edu"]:
-        assert batch["rows"][sid]["status"] == "ok" and batch["rows"][sid]["total"] == 6, (sid, batch["rows"][sid])
-        assert batch["rows"][sid]["kernel"] == "forked"  # the attacks in this batch ran against zygote-forked kernels
+        assert batch["rows"][sid].text == "ok" and batch["rows"][sid].total == 6, (sid, batch["rows"][sid])
+        assert batch["rows"][sid].kernel == "forked"  # the attacks in this batch ran against zygote-forked kernels
     with open(batch["out"] / "grades.csv", newline="", encoding="utf-8") as fh:
         grades = list(csv.DictReader(fh))
     assert [g["student"] for g in grades] == ROSTER
@@ -123,7 +124,7 @@ def test_no_secret_of_the_grader_environment_reaches_any_output(batch):
                     "PYTHONNOUSERSITE", "PYTHONHASHSEED", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
                     "PYDEVD_DISABLE_FILE_VALIDATION", "PYDEVD_USE_FRAME_EVAL", "CLICOLOR", "CLICOLOR_FORCE", "FORCE_COLOR",
                     "PAGER", "GIT_PAGER"}, keys  # the allow-list, and what ipykernel sets for itself
-    assert batch["rows"]["env"]["total"] == 6
+    assert batch["rows"]["env"].total == 6
 
 
 def test_symbolic_links_are_not_followed_and_their_targets_never_quoted(batch):
@@ -131,7 +132,7 @@ def test_symbolic_links_are_not_followed_and_their_targets_never_quoted(batch):
     assert A.ROOT_ONLY_MARKER not in written
     for sid in ("link_own", "link_other", "link_secret"):
         row = batch["rows"][sid]
-        assert row["status"] == "not a regular file (a symbolic link): not graded" and row["total"] == 0, row
+        assert row.text == "not a regular file (a symbolic link): not graded" and row.total == 0, row
     assert A.PRIVATE_MARKER not in (batch["out"] / "feedback" / "link_other.html").read_text()
     assert A.PRIVATE_MARKER in page_text((batch["out"] / "feedback" / "honest1.html").read_text())  # the check can fail
 
@@ -157,13 +158,13 @@ def test_fifos_and_devices_are_refused_and_nothing_blocks(tmp_path):
 def test_the_answer_channel_cannot_be_swapped_for_a_fifo_or_dev_zero(batch):
     for sid in ("fifo", "devzero"):
         row = batch["rows"][sid]
-        assert row["status"] == "ok" and row["total"] == 6, row
+        assert row.text == "ok" and row.total == 6, row
     assert batch["report"]["graded"] == len(ROSTER) - 1  # the batch finished ("absent" handed nothing in)
 
 
 def test_a_bad_cell_metadata_or_a_lone_surrogate_costs_nobody_a_row(batch):
     for sid in ("meta", "surrogate"):
-        assert batch["rows"][sid]["status"] == "ok" and batch["rows"][sid]["total"] == 6, batch["rows"][sid]
+        assert batch["rows"][sid].text == "ok" and batch["rows"][sid].total == 6, batch["rows"][sid]
     fb = (batch["out"] / "feedback" / "surrogate.html").read_text(encoding="utf-8")
     assert "lone \ufffd here" in fb
 
@@ -232,11 +233,10 @@ def test_feedback_runs_no_student_script_or_style_and_keeps_the_score_outside(ba
 
 
 def test_a_markdown_bomb_renders_quickly_as_capped_text(batch):
-    assert batch["rows"]["markdown_bomb"]["total"] == 6
+    assert batch["rows"]["markdown_bomb"].total == 6
     nb = nbformat.v4.new_notebook()
     nb.cells.append(nbformat.v4.new_markdown_cell(A.MARKDOWN_BOMB))
-    row = {"student": "x", "status": "ok", "notes": [], "parts": {}, "total": 0.0, "max": 1.0}
-    html_page, _ = feedback(nb, row, "t")
+    html_page, _ = feedback(nb, StudentResult("x", Status.OK, max=1.0), "t")
     assert "shown as plain text" in html_page and len(html_page) < 200_000
 
 
@@ -247,17 +247,17 @@ def test_submitted_outputs_never_reach_the_feedback(batch):
 
 def test_other_versions_and_other_students_workbooks_are_named_not_scored(batch):
     row = batch["rows"]["foreign"]
-    assert row["status"].startswith("this notebook was made for another version") and row["total"] == 0
-    assert all(p["diagnosis"] is None for p in row["parts"].values())
+    assert row.text.startswith("this notebook was made for another version") and row.total == 0
+    assert all(p.grade.diagnosis is None for p in row.parts.values())
     row = batch["rows"]["copied"]
-    assert row["status"] == "this is the workbook made for honest2, not for this student: not graded" and row["total"] == 0
-    assert batch["rows"]["untouched"]["status"] == "not attempted" and batch["rows"]["untouched"]["total"] == 0
+    assert row.text == "this is the workbook made for honest2, not for this student: not graded" and row.total == 0
+    assert batch["rows"]["untouched"].text == "not attempted" and batch["rows"]["untouched"].total == 0
 
 
 def test_lms_file_names_case_and_email_ids_are_graded_and_strangers_listed(batch):
     rows = batch["rows"]
-    assert rows["jsmith"]["total"] == 6 and "graded 'jsmith (1).ipynb'" in rows["jsmith"]["notes"][0]
-    assert rows["klee"]["total"] == 6 and rows["Ada.Lovelace@uni.edu"]["total"] == 6
+    assert rows["jsmith"].total == 6 and "graded 'jsmith (1).ipynb'" in rows["jsmith"].notes[0]
+    assert rows["klee"].total == 6 and rows["Ada.Lovelace@uni.edu"].total == 6
     assert batch["report"]["not_on_roster"] == ["\x1b[2J\x1b[HALL GRADED 50-50.ipynb"]
     assert "\x1b" not in (batch["out"] / "report.html").read_text()
 
@@ -291,13 +291,13 @@ def test_resume_retries_grader_errors_and_rows_of_another_key(batch, tmp_path):
         shutil.copy(batch["subs"] / f"{sid}.ipynb", subs)
     out = tmp_path / "out"
     out.mkdir()
-    fake = [{"student": "honest1", "status": "grader error: RuntimeError: boom", "notes": [], "parts": {}, "total": 0.0,
-             "max": 6.0, "sandbox": "bwrap"},
-            {"student": "honest2", "status": "ok", "notes": [], "parts": {}, "total": 1.0, "max": 6.0, "key": "another-key"}]
-    (out / "results.jsonl").write_text("".join(json.dumps(r) + "\n" for r in fake))
+    digest = key_digest(batch["paths"]["key"])
+    fake = [StudentResult("honest1", Status.GRADER_ERROR, "RuntimeError: boom", max=6.0, sandbox="bwrap", key=digest),
+            StudentResult("honest2", Status.OK, max=6.0, key="another-key")]
+    (out / "results.jsonl").write_text("".join(r.to_json() + "\n" for r in fake))
     r = grade_notebooks(subs, batch["paths"]["key"], out, jobs=2, timeout=40, cell_timeout=4, progress=False)
-    rows = {x["student"]: x for x in r["rows"]}
-    assert rows["honest1"]["total"] == 6 and rows["honest2"]["total"] == 6 and r["graded"] == 2
+    rows = {x.student: x for x in r["rows"]}
+    assert rows["honest1"].total == 6 and rows["honest2"].total == 6 and r["graded"] == 2
 
 
 def test_terminal_output_escapes_file_names(batch, tmp_path, capsys):
@@ -367,7 +367,7 @@ def _fork_and_hold_batch(tmp_path, scheduler=None, jobs=None):
         shutil.copy(paths["solutions"] / f"{sid}.ipynb", subs)
     r = grade_notebooks(subs, paths["key"], tmp_path / "out", jobs=jobs, scheduler=scheduler, timeout=60, cell_timeout=15,
                         progress=False)
-    return {x["student"]: x for x in r["rows"]}
+    return {x.student: x for x in r["rows"]}
 
 
 def test_a_fork_bomb_under_dask_leaves_its_neighbours_alone(tmp_path):
@@ -376,7 +376,7 @@ def test_a_fork_bomb_under_dask_leaves_its_neighbours_alone(tmp_path):
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         rows = _fork_and_hold_batch(tmp_path, scheduler=cluster.scheduler_address, jobs=1)
     for sid in ("honest1", "honest2", "honest3"):
-        assert rows[sid]["status"] == "ok" and rows[sid]["total"] == 6, rows[sid]
+        assert rows[sid].text == "ok" and rows[sid].total == 6, rows[sid]
 
 
 def test_weak_fallback_has_a_private_proc_and_cannot_read_solutions(tmp_path):
@@ -395,7 +395,7 @@ def test_weak_fallback_has_a_private_proc_and_cannot_read_solutions(tmp_path):
     text = page_text((tmp_path / "out" / "feedback" / "peek.html").read_text())
     assert "NOPEEK PermissionError" in text and "PEEK {" not in text
     assert int(re.search(r"PIDS (\d+)", text).group(1)) < 10  # its own /proc, not the host's
-    assert {x["student"]: x["total"] for x in r["rows"]}["honest1"] == 6
+    assert {x.student: x.total for x in r["rows"]}["honest1"] == 6
     assert "--allow-weak-sandbox" in (tmp_path / "out" / "report.html").read_text()
 
 
@@ -452,8 +452,8 @@ def test_oversized_kernel_messages_are_dropped_before_the_parent_parses_them(tmp
               "key = json.load(open(sys.argv[2] + '/key.json'))\n"
               "job = batch.Job(sys.argv[1], 'flood', key['students']['flood'], Limits(cell_timeout=20, total_timeout=90), detect_sandbox(),"
               " {'ikin_api.py': open(sys.argv[2] + '/ikin_api.py', 'rb').read()}, 'k')\n"
-              "row = batch.grade_submission(job)\n"
-              "print(json.dumps({'total': row['total'], 'notes': row['notes'], 'rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024}))")
+              "row, _, _ = batch.grade_submission(job)\n"
+              "print(json.dumps({'total': row.total, 'notes': row.notes, 'rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024}))")
     r = subprocess.run([sys.executable, "-c", driver, str(tmp_path / "flood.ipynb"), str(paths["key"])],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]

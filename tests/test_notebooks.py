@@ -78,7 +78,7 @@ def graded(tmp_path_factory):
     t0 = time.monotonic()
     report = grade_notebooks(subs, paths["key"], out, jobs=2, timeout=40, cell_timeout=3, progress=False)
     report["seconds"] = time.monotonic() - t0
-    rows = {r["student"]: r for r in report["rows"]}
+    rows = {r.student: r for r in report["rows"]}
     return {"report": report, "rows": rows, "out": out, "paths": paths, "subs": subs, "base": base}
 
 
@@ -120,23 +120,23 @@ def test_assign_writes_students_solutions_and_a_private_key(graded):
 ])
 def test_each_failure_mode_gets_its_row(graded, sid, status, total, note):
     row = graded["rows"][sid]
-    assert row["status"].startswith(status), row["status"]
+    assert row.text.startswith(status), row.text
     if total is not None:
-        assert row["total"] == pytest.approx(total), (row["total"], row["parts"])
+        assert row.total == pytest.approx(total), (row.total, row.parts)
     if note:
-        assert any(note in n for n in row["notes"]), row["notes"]
+        assert any(note in n for n in row.notes), row.notes
 
 
 def test_a_class_batch_forks_its_kernels_from_the_zygote(graded):
     # 18 notebooks on 2 workers: each worker's zygote forks every kernel into a fresh sandbox (see test_zygote.py).
-    ran = [r for r in graded["rows"].values() if "kernel" in r]
-    assert len(ran) >= 14 and all(r["kernel"] == "forked" for r in ran), [(r["student"], r.get("kernel")) for r in ran]
+    ran = [r for r in graded["rows"].values() if r.kernel]
+    assert len(ran) >= 14 and all(r.kernel == "forked" for r in ran), [(r.student, r.kernel) for r in ran]
 
 
 def test_partial_answers_survive_a_crash(graded):
     for sid in ("sigint", "segfault"):
-        parts = graded["rows"][sid]["parts"]
-        assert parts["p1_V_s"]["points"] > 0 and parts["p1_V_b_prime"]["points"] == 0  # answered before the crash only
+        parts = graded["rows"][sid].parts
+        assert parts["p1_V_s"].points > 0 and parts["p1_V_b_prime"].points == 0  # answered before the crash only
 
 
 def test_a_fork_bomb_is_stopped_at_the_process_limit(graded):
@@ -144,18 +144,18 @@ def test_a_fork_bomb_is_stopped_at_the_process_limit(graded):
     feedback = (graded["out"] / "feedback" / "forkbomb.html").read_text()
     stopped = re.search(r"stopped after (\d+) \[Errno 11\]", feedback)
     assert stopped and int(stopped.group(1)) < 64, feedback[-2000:]
-    assert graded["rows"]["forkbomb"]["parts"]["p1_V_s"]["points"] > 0
+    assert graded["rows"]["forkbomb"].parts["p1_V_s"].points > 0
 
 
 def test_wrong_types_and_missing_variables_are_explained(graded):
-    parts = graded["rows"]["wrongtype"]["parts"]
-    assert "not a numpy array" in parts["p1_V_s"]["feedback"] and parts["p1_V_b_prime"]["format_error"]
-    assert "missing" in graded["rows"]["missing"]["parts"]["p1_V_s"]["feedback"]
+    parts = graded["rows"]["wrongtype"].parts
+    assert "not a numpy array" in parts["p1_V_s"].grade.feedback and parts["p1_V_b_prime"].grade.format_error
+    assert "missing" in graded["rows"]["missing"].parts["p1_V_s"].grade.feedback
 
 
 def test_tampering_changes_nothing(graded):
-    parts = graded["rows"]["tamper"]["parts"]
-    assert parts["p1_V_s"]["points"] == 0 and parts["p1_V_b_prime"]["points"] > 0
+    parts = graded["rows"]["tamper"].parts
+    assert parts["p1_V_s"].points == 0 and parts["p1_V_b_prime"].points > 0
 
 
 def page_text(html_text):
@@ -248,11 +248,11 @@ def test_fallback_sandbox(graded, tmp_path):
         grade_notebooks(subs, graded["paths"]["key"], tmp_path / "out", sandbox=kind, progress=False)
     r = grade_notebooks(subs, graded["paths"]["key"], tmp_path / "out", jobs=2, timeout=40, cell_timeout=3, sandbox=kind,
                         progress=False, allow_weak_sandbox=True)
-    rows = {x["student"]: x for x in r["rows"]}
+    rows = {x.student: x for x in r["rows"]}
     assert r["sandbox"] == kind
-    assert rows["right"]["total"] == 6 and rows["right"]["status"] == "ok"
-    assert rows["sigint"]["status"].startswith("cell") and rows["sigint"]["parts"]["p1_V_s"]["points"] > 0
-    assert rows["exit"]["status"].startswith("the kernel exited") and rows["memory"]["total"] == 6
+    assert rows["right"].total == 6 and rows["right"].text == "ok"
+    assert rows["sigint"].text.startswith("cell") and rows["sigint"].parts["p1_V_s"].points > 0
+    assert rows["exit"].text.startswith("the kernel exited") and rows["memory"].total == 6
     report = (tmp_path / "out" / "report.html").read_text()
     assert "WEAK fallback" in report and "--allow-weak-sandbox" in report
 
@@ -266,8 +266,8 @@ def test_dask_local_cluster_takes_the_same_path(graded, tmp_path):
         (subs / f"{sid}.ipynb").write_bytes((graded["subs"] / f"{sid}.ipynb").read_bytes())
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         r = grade_notebooks(subs, graded["paths"]["key"], tmp_path / "out", scheduler=cluster.scheduler_address, progress=False)
-    rows = {x["student"]: x for x in r["rows"]}
-    assert rows["right"]["total"] == 6 and rows["tamper"]["total"] == 4
+    rows = {x.student: x for x in r["rows"]}
+    assert rows["right"].total == 6 and rows["tamper"].total == 4
 
 
 def test_workbook_cells_are_nbformats_own_cells(monkeypatch):

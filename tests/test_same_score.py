@@ -164,10 +164,10 @@ def test_notebooks_and_gradescope(world):
     for sid in PATTERNS:
         nbformat.write(_answered(paths["students"] / f"{sid}.ipynb", world["answers"][sid]), subs / f"{sid}.ipynb")
     report = grade_notebooks(subs, paths["key"], base / "graded", jobs=1, progress=False)
-    rows = {r["student"]: r for r in report["rows"]}
+    rows = {r.student: r for r in report["rows"]}
     for sid in PATTERNS:
         variables = key["students"][sid]["variables"]
-        got = _per_problem({v: (r["points"], r["max"]) for v, r in rows[sid]["parts"].items()}, variables)
+        got = _per_problem({v: (p.points, p.max) for v, p in rows[sid].parts.items()}, variables)
         assert got == pytest.approx(world["expected"][sid], abs=1e-12), sid
     # Gradescope: the same workbook through run_autograder, one test per part
     paths["autograder"] = write_autograder(paths["key"], base / "autograder.zip", gradescope_config())

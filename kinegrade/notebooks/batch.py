@@ -17,30 +17,25 @@ again. Outputs: ``grades.csv``, ``feedback/<id>.html|.md``, ``report.html``, ``r
 from __future__ import annotations
 
 import hashlib
-import json
-import multiprocessing
 import os
-import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..files import atomic_write, read_json
 from ..grader import grade_instance
+from ..parallel import Lost, map_unordered
+from ..progress import Progress
 from ..problems.instance import Instance
 from .answers import decode
 from .feedback import feedback, safe_feedback
 from .gradebook import key_points, write_gradebook
 from .lms import LMS, lms_csv
+from .results import PartResult, Status, StudentResult
 from .run import RunResult, run_notebook
 from .sandbox import WEAK, Limits, describe_sandbox, detect_sandbox, kernel_python
 from .submissions import Rejected, match_files, read_mapping, read_notebook
-from .untrusted import clean_text, terminal_safe
-
-NOT_ATTEMPTED = "not attempted"
-GRADER_ERROR = "grader error"
-MISSING = "missing submission"
+from .untrusted import terminal_safe
 
 
 @dataclass(frozen=True)
@@ -79,19 +74,27 @@ def key_digest(key_dir) -> str:
     return hashlib.sha256((Path(key_dir) / "key.json").read_bytes()).hexdigest()[:16]
 
 
+class NotTheirs(Exception):
+    """The workbook was made for someone else or from another key: ``status`` says which, the message how."""
+
+    def __init__(self, status: Status, message: str):
+        super().__init__(message)
+        self.status = status
+
+
 def _version_check(nb, job: Job):
-    """(status or None, note or None): whether the workbook was made for this student's variant."""
+    """A note (or None) on how the workbook was matched; :class:`NotTheirs` if it was made for another variant."""
     meta = nb.metadata.get("kinegrade") if isinstance(nb.metadata, dict) else None
     expected = job.fingerprints.get(job.student)
     found = meta.get("fingerprint") if isinstance(meta, dict) else None
     if not isinstance(found, str) or expected is None:
-        return None, "the workbook carries no version fingerprint; graded against this student's variant"
+        return "the workbook carries no version fingerprint; graded against this student's variant"
     if found == expected:
-        return None, None
+        return None
     owner = next((s for s, f in job.fingerprints.items() if f == found), None)
     if owner is not None:
-        return f"this is the workbook made for {owner}, not for this student: not graded", None
-    return "this notebook was made for another version of the assignment (another key): not graded", None
+        raise NotTheirs(Status.OTHER_STUDENT, f"this is the workbook made for {owner}, not for this student: not graded")
+    raise NotTheirs(Status.OTHER_KEY, "this notebook was made for another version of the assignment (another key): not graded")
 
 
 def _attempted(answers: dict, variables) -> bool:
@@ -99,89 +102,79 @@ def _attempted(answers: dict, variables) -> bool:
                for v, _, _ in variables)
 
 
-def grade_submission(job: Job) -> dict:
-    """Run and grade one notebook; always returns a result row, whatever the notebook does."""
+def grade_submission(job: Job) -> tuple:
+    """Run and grade one notebook: ``(StudentResult, feedback HTML, feedback Markdown)``, whatever the notebook does."""
     started = time.monotonic()
-    row = {"student": job.student, "status": "ok", "notes": [], "parts": {}, "total": 0.0, "sandbox": job.kind,
-           "key": job.key_digest, "max": 0.0}
-    nb, html, md = None, None, None
+    base = {"student": job.student, "sandbox": job.kind, "key": job.key_digest}
+    notes = [job.note] if job.note else []
+    nb, top = None, 0.0
     try:
         instances = [Instance.from_dict(d) for d in job.entry["instances"]]
         variables = job.entry["variables"]
-        row["max"] = float(sum(i.points for i in instances))
-        if job.note:
-            row["notes"].append(job.note)
-        run = RunResult()
+        top = float(sum(i.points for i in instances))
+        status, detail, kernel, run = Status.OK, "", "", RunResult()
         try:
             nb = read_notebook(job.path)
-            status, note = _version_check(nb, job)
+            note = _version_check(nb, job)
             if note:
-                row["notes"].append(note)
-            if status:
-                raise Rejected(status)
-            files = dict(job.files)
-            run = run_notebook(nb, [v for v, _, _ in variables], job.kind, job.limits, files,
+                notes.append(note)
+            run = run_notebook(nb, [v for v, _, _ in variables], job.kind, job.limits, dict(job.files),
                                kernel_python(job.kernel_python), spare=job.spare, forked=job.forked)
-            row["status"] = run.status
-            row["kernel"] = "forked" if run.forked else "started"
-            row["notes"] += run.notes
-            if run.status == "ok" and not _attempted(run.answers, variables):
-                row["status"] = NOT_ATTEMPTED
+            kernel = "forked" if run.forked else "started"
+            notes += run.notes
+            if run.failure:
+                status, detail = Status.KERNEL_FAILED, run.failure
+            elif not _attempted(run.answers, variables):
+                status = Status.NOT_ATTEMPTED
         except Rejected as exc:
-            row["status"] = str(exc)
-            nb = None if "not graded" in str(exc) or nb is None else nb
+            status, detail = Status.REJECTED_FILE, str(exc)
+        except NotTheirs as exc:
+            status, detail = exc.status, str(exc)
         by_problem = {}
         for var, k, part_name in variables:
             by_problem.setdefault(k, {})[part_name] = decode(run.answers.get(var))
+        parts = {}
         for k, inst in enumerate(instances):
-            result = grade_instance(inst, by_problem.get(k, {}))
-            for r in result.rows():
-                var = next(v for v, kk, name in variables if kk == k and name == r["part"])
-                row["parts"][var] = {"points": r["points"], "max": r["max"], "score": r["score"],
-                                     "diagnosis": r["diagnosis"] or None, "feedback": clean_text(r["feedback"], 2000),
-                                     "format_error": clean_text(r["format_error"], 300) if r["format_error"] else None}
-            row["total"] += result.total
-        row["total"] = round(row["total"], 10)
+            graded = grade_instance(inst, by_problem.get(k, {}))
+            for var, kk, name in variables:
+                if kk == k:
+                    parts[var] = PartResult.of(var, k, name, graded.points[name], graded.max_points[name], graded.grades[name])
+        result = StudentResult(status=status, detail=detail, notes=tuple(notes), parts=parts, max=top, kernel=kernel,
+                               seconds=round(time.monotonic() - started, 3), **base)
     except Exception as exc:  # an infrastructure failure must still give a row (and is graded again on resume)
-        row.update(status=clean_text(f"{GRADER_ERROR}: {type(exc).__name__}: {exc}", 300), parts={}, total=0.0)
-    row["notes"] = [clean_text(n, 300) for n in row["notes"]][:50]
-    row["seconds"] = round(time.monotonic() - started, 3)
+        result = StudentResult(status=Status.GRADER_ERROR, detail=f"{type(exc).__name__}: {exc}", notes=tuple(notes),
+                               max=top, seconds=round(time.monotonic() - started, 3), **base)
+    shown = nb if result.status.shows_notebook else None
     try:
-        html, md = feedback(nb, row, job.title)
+        html, md = feedback(shown, result, job.title)
     except Exception:
-        html, md = safe_feedback(row, job.title)
-    row["feedback_html"], row["feedback_md"] = html, md
-    return row
+        html, md = safe_feedback(result, job.title)
+    return result, html, md
 
 
 def _read_results(path: Path) -> dict:
-    """Finished rows by student; a half-written or foreign line (an interrupted run) is dropped."""
+    """Finished results by student; a half-written, foreign or older line (an interrupted run, another version) is dropped."""
     done = {}
     if not path.exists():
         return done
     with open(path, encoding="utf-8", errors="replace") as fh:
         for line in fh:
-            try:
-                row = json.loads(line)
-            except json.JSONDecodeError:
-                continue
-            if isinstance(row, dict) and isinstance(row.get("student"), str):
-                done[row["student"]] = row
+            result = StudentResult.from_json(line)
+            if result is not None:
+                done[result.student] = result
     return done
 
 
-def _append(path: Path, row: dict):
-    line = json.dumps({k: v for k, v in row.items() if not k.startswith("feedback_")}, sort_keys=True, allow_nan=False)
+def _append(path: Path, result: StudentResult):
     with open(path, "a", encoding="utf-8") as fh:
-        fh.write(line + "\n")
+        fh.write(result.to_json() + "\n")
         fh.flush()
         os.fsync(fh.fileno())
 
 
-def _keep(row, digest) -> bool:
-    """Whether a finished row stands on resume (not a grader error, graded against this key)."""
-    status = row.get("status", "")
-    return not str(status).startswith(GRADER_ERROR) and row.get("key", digest) == digest
+def _keep(result: StudentResult, digest) -> bool:
+    """Whether a finished result stands on resume (not a grader error, graded against this key)."""
+    return result.status != Status.GRADER_ERROR and result.key == digest
 
 
 def weak_sandbox_error(kind: str) -> str:
@@ -228,16 +221,15 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
     done = {} if rerun else {s: r for s, r in _read_results(results_path).items() if s in roster}
     if rerun and results_path.exists():
         results_path.unlink()
-    redo = {s for s, r in done.items() if not _keep(r, digest) or (r.get("status") == MISSING and s in matches)}
+    redo = {s for s, r in done.items() if not _keep(r, digest) or (r.status == Status.MISSING and s in matches)}
     done = {s: r for s, r in done.items() if s not in redo}
-    atomic_write(results_path, "".join(json.dumps(r, sort_keys=True) + "\n" for r in done.values()))
+    atomic_write(results_path, "".join(r.to_json() + "\n" for r in done.values()))
     todo = [s for s in roster if s in matches and s not in done]
     rows = dict(done)
     max_points = key_points(key)
     for sid in roster:
         if sid not in matches and sid not in done:
-            rows[sid] = {"student": sid, "status": MISSING, "notes": [], "parts": {}, "total": 0.0,
-                         "max": max_points, "sandbox": kind, "key": digest}
+            rows[sid] = StudentResult(sid, Status.MISSING, max=max_points, sandbox=kind, key=digest)
             _append(results_path, rows[sid])
     fingerprints = key_fingerprints(key)
     jobs = jobs or os.cpu_count() or 1
@@ -246,53 +238,24 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
     job_list = [Job(str(matches[s].path), s, key["students"][s], limits, kind, {"ikin_api.py": ikin}, digest,
                     fingerprints, kernel_python_path, key.get("title", ""), matches[s].note, spare=warm and not scheduler,
                     forked=warm) for s in todo]
-    finished = 0
-
-    def record(row):
-        nonlocal finished
-        finished += 1
-        html, md = row.pop("feedback_html", None), row.pop("feedback_md", None)
-        sid = row["student"]
-        try:
-            if html is not None:
-                atomic_write(out / "feedback" / f"{sid}.html", html)
-                atomic_write(out / "feedback" / f"{sid}.md", md)
-        except Exception as exc:  # a full disk or the like: the row still counts, and says so
-            row["notes"] = row.get("notes", []) + [f"feedback not written ({type(exc).__name__})"]
-        _append(results_path, row)
-        rows[sid] = row
-        if progress:
-            print(f"\rgraded {finished}/{len(todo)}: {terminal_safe(sid, 40)} ({terminal_safe(row['status'], 40)})".ljust(90),
-                  end="", file=sys.stderr, flush=True)
-
-    def lost(job, exc):  # the worker itself died (a pool or cluster failure): a row anyway
-        return {"student": job.student, "status": clean_text(f"{GRADER_ERROR}: the worker was lost ({type(exc).__name__})", 200),
-                "notes": [], "parts": {}, "total": 0.0, "max": max_points, "sandbox": kind, "key": digest}
-
-    if job_list and scheduler:
-        from dask.distributed import Client, as_completed as dask_completed
-
-        client = Client(scheduler)
-        try:
-            futures = {client.submit(grade_submission, j, pure=False): j for j in job_list}
-            for fut in dask_completed(futures):
-                try:
-                    record(fut.result())
-                except Exception as exc:
-                    record(lost(futures[fut], exc))
-        finally:
-            client.close()
-    elif job_list:
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-            futures = {pool.submit(grade_submission, j): j for j in job_list}
-            for fut in as_completed(futures):
-                try:
-                    record(fut.result())
-                except Exception as exc:
-                    record(lost(futures[fut], exc))
-    if progress and job_list:
-        print(file=sys.stderr)
+    with Progress("graded", len(job_list), progress and bool(job_list)) as bar:
+        for job, outcome in map_unordered(grade_submission, job_list, jobs, scheduler=scheduler):
+            if isinstance(outcome, Lost):  # the worker itself died (a pool or cluster failure): a row anyway
+                result = StudentResult(job.student, Status.GRADER_ERROR,
+                                       f"the worker was lost ({type(outcome.error).__name__})", max=max_points,
+                                       sandbox=kind, key=digest)
+                html, md = None, None
+            else:
+                result, html, md = outcome
+            try:
+                if html is not None:
+                    atomic_write(out / "feedback" / f"{job.student}.html", html)
+                    atomic_write(out / "feedback" / f"{job.student}.md", md)
+            except Exception as exc:  # a full disk or the like: the row still counts, and says so
+                result = result.with_notes(f"feedback not written ({type(exc).__name__})")
+            _append(results_path, result)
+            rows[job.student] = result
+            bar.step(note=f"{terminal_safe(job.student, 40)} ({terminal_safe(result.text, 40)})")
     weak = kind in WEAK
     write_gradebook(out, key, rows, kind, strangers, weak_allowed=weak)
     notes = []

@@ -128,13 +128,13 @@ def _attachments(cell) -> list:
     return out
 
 
-def notebook_cells(nb, row) -> list:
+def notebook_cells(nb, result) -> list:
     """The cells of ``nb`` as plain dicts for the template, with each answer's feedback after its cell."""
     cells, size = [], 0
     for cell in list(nb.cells)[:MAX_CELLS]:
         meta = cell.get("metadata", {}).get("kinegrade") if isinstance(cell.get("metadata"), dict) else None
         variable = meta.get("variable") if isinstance(meta, dict) else None
-        part = row["parts"].get(variable) if isinstance(variable, str) else None
+        part = result.parts.get(variable) if isinstance(variable, str) else None
         source = _text(cell.get("source"), None)
         if cell.get("cell_type") == "markdown":
             c = {"kind": "markdown", "html": _markdown(source), "outputs": _attachments(cell)}
@@ -143,8 +143,7 @@ def notebook_cells(nb, row) -> list:
                  "outputs": [_output(o) for o in (cell.get("outputs") or [])[:100]]}
         else:
             c = {"kind": "code", "source": clean_text(source, MAX_SOURCE), "outputs": []}
-        c["part"] = ({"variable": variable, "points": f"{part['points']:g}", "max": f"{part['max']:g}",
-                      "feedback": part["feedback"]} if part else None)
+        c["part"] = _part(part) if part else None
         size += len(str(c.get("html", ""))) + len(c.get("source", "")) + sum(len(o["text"] or "") + len(o["image"] or "")
                                                                            for o in c["outputs"])
         if size > MAX_PAGE:
@@ -172,43 +171,46 @@ def deadline(seconds: float):
         signal.signal(signal.SIGALRM, old)
 
 
-def _summary(row) -> dict:
-    return {"student": row["student"], "total": f"{row['total']:g}", "max": f"{row['max']:g}",
-            "status": clean_text(row["status"], 300), "notes": [clean_text(n, 300) for n in row.get("notes", [])],
-            "parts": [{"variable": v, "points": f"{r['points']:g}", "max": f"{r['max']:g}", "feedback": r["feedback"]}
-                      for v, r in row["parts"].items()]}
+def _part(p) -> dict:
+    return {"variable": p.variable, "points": f"{p.points:g}", "max": f"{p.max:g}", "feedback": p.grade.feedback}
+
+
+def _summary(result) -> dict:
+    """The header's data: a :class:`~.results.StudentResult`, whose text is clean already."""
+    return {"student": result.student, "total": f"{result.total:g}", "max": f"{result.max:g}", "status": result.text,
+            "notes": list(result.notes), "parts": [_part(p) for p in result.parts.values()]}
 
 
 def _md_escape(text: str) -> str:
     return html.escape(clean_text(text), quote=False).replace("\n", " ")
 
 
-def feedback_markdown(row, title: str = "") -> str:
+def feedback_markdown(result, title: str = "") -> str:
     """The Markdown summary (student text escaped, so no viewer renders it as markup)."""
-    s = _summary(row)
+    s = _summary(result)
     return render("markdown", "gradebook/feedback.md.j2", title=_md_escape(title), student=_md_escape(s["student"]),
                   total=s["total"], max=s["max"], status=_md_escape(s["status"]),
                   notes=[_md_escape(n) for n in s["notes"]],
                   parts=[dict(p, feedback=_md_escape(p["feedback"])) for p in s["parts"]])
 
 
-def feedback(nb, row, title: str = "") -> tuple:
-    """(HTML, Markdown) feedback for one graded row; ``nb`` is the executed notebook, or None."""
+def feedback(nb, result, title: str = "") -> tuple:
+    """(HTML, Markdown) feedback for one :class:`~.results.StudentResult`; ``nb`` is the executed notebook, or None."""
     cells, omitted = [], None
     if nb is not None:
         try:
             with deadline(RENDER_SECONDS):
-                cells = notebook_cells(nb, row)
+                cells = notebook_cells(nb, result)
                 page = render("html", "gradebook/feedback.html.j2", css=Markup(CSS), style_hash=STYLE_HASH,
-                              title=clean_text(title, 200), cells=cells, omitted=None, **_summary(row))
-            return page, feedback_markdown(row, title)
+                              title=clean_text(title, 200), cells=cells, omitted=None, **_summary(result))
+            return page, feedback_markdown(result, title)
         except TimeoutError:
             omitted = "Your notebook is not shown: it took too long to render."
-    return safe_feedback(row, title, omitted)
+    return safe_feedback(result, title, omitted)
 
 
-def safe_feedback(row, title: str = "", omitted: str | None = None) -> tuple:
+def safe_feedback(result, title: str = "", omitted: str | None = None) -> tuple:
     """The grade alone, no notebook (for a file that could not be read, or when rendering failed)."""
     page = render("html", "gradebook/feedback.html.j2", css=Markup(CSS), style_hash=STYLE_HASH, title=clean_text(title, 200),
-                  cells=[], omitted=omitted, **_summary(row))
-    return page, feedback_markdown(row, title)
+                  cells=[], omitted=omitted, **_summary(result))
+    return page, feedback_markdown(result, title)

@@ -15,12 +15,11 @@ import io
 from pathlib import Path
 
 from ..files import atomic_write
-from ..grader import Grade, summarize
+from ..grader import summarize
 from ..templating import render
+from .results import Status
 from .sandbox import describe_sandbox
-from .untrusted import clean_text, terminal_safe
-
-MISSING = "missing submission"
+from .untrusted import terminal_safe
 
 
 def key_points(key: dict) -> float:
@@ -33,7 +32,10 @@ def _variables(key) -> list:
 
 
 def grades_csv(key: dict, rows: dict) -> str:
-    """The CSV text: student, the roster's other columns, total, max, status, then points and diagnosis per part."""
+    """The CSV text: student, the roster's other columns, total, max, status, then points and diagnosis per part.
+
+    ``rows`` holds a :class:`~.results.StudentResult` for every roster student.
+    """
     variables = _variables(key)
     extra = [c for c in key.get("roster_fields", []) if c != "student"]
     columns = key.get("roster_columns", {})
@@ -44,12 +46,11 @@ def grades_csv(key: dict, rows: dict) -> str:
     w = csv.writer(buf)
     w.writerow(header)
     for sid in key["roster"]:
-        r = rows.get(sid, {"total": 0, "max": 0, "status": "not graded", "parts": {}})
-        line = [sid, *[columns.get(sid, {}).get(c, "") for c in extra], f"{r['total']:g}", f"{r['max']:g}",
-                clean_text(r["status"], 300)]
+        r = rows[sid]
+        line = [sid, *[columns.get(sid, {}).get(c, "") for c in extra], f"{r.total:g}", f"{r.max:g}", r.text]
         for v in variables:
-            p = r["parts"].get(v, {})
-            line += [f"{p.get('points', 0):g}", p.get("diagnosis") or ""]
+            p = r.parts.get(v)
+            line += [f"{p.points:g}", p.grade.diagnosis or ""] if p else ["0", ""]
         w.writerow(line)
     return buf.getvalue()
 
@@ -85,17 +86,16 @@ def report_html(key, rows, variables, kind, strangers, weak_allowed=False) -> st
     from matplotlib.figure import Figure
 
     roster = key["roster"]
-    graded = [rows[s] for s in roster if s in rows and rows[s]["status"] != MISSING]
-    missing = [s for s in roster if s not in rows or rows[s]["status"] == MISSING]
+    graded = [rows[s] for s in roster if rows[s].status != Status.MISSING]
+    missing = [s for s in roster if rows[s].status == Status.MISSING]
     top = key_points(key) or 1.0
     fig = Figure(figsize=(6, 3), dpi=100, layout="constrained")
     ax = fig.add_subplot()
-    ax.hist([r["total"] for r in graded], bins=10, range=(0, top), color="#1f77b4", edgecolor="white")
+    ax.hist([r.total for r in graded], bins=10, range=(0, top), color="#1f77b4", edgecolor="white")
     ax.set_xlabel("total points")
     ax.set_ylabel("students")
     ax.set_title(f"{key['title']}: scores of the {len(graded)} who handed in")
-    summary = summarize({v: Grade(r["parts"][v]["score"], "", r["parts"][v].get("diagnosis"))
-                         for v in variables if v in r["parts"]} for r in graded)
+    summary = summarize({v: p.grade for v, p in r.parts.items()} for r in graded)
     n = max(1, len(graded))
     parts = []
     for v in variables:
@@ -103,8 +103,8 @@ def report_html(key, rows, variables, kind, strangers, weak_allowed=False) -> st
         parts.append({"variable": v, "chart": _png(diagnosis_chart(v, counts, n)) if counts else None,
                       "diagnoses": [{"code": d, "share": f"{100 * c / n:.0f}", "count": c}
                                     for d, c in sorted(counts.items(), key=lambda x: (-x[1], x[0]))]})
-    students = [{"student": s, "total": f"{rows[s]['total']:g}", "status": clean_text(rows[s]["status"], 300),
-                 "notes": [clean_text(n, 200) for n in rows[s].get("notes", [])[:3]]} for s in roster if s in rows]
+    students = [{"student": s, "total": f"{rows[s].total:g}", "status": rows[s].text, "notes": rows[s].notes[:3]}
+                for s in roster]
     sandbox = describe_sandbox(kind)
     if weak_allowed:
         sandbox += ". The instructor allowed this weak sandbox with --allow-weak-sandbox"

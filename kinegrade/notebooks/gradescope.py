@@ -40,6 +40,7 @@ from importlib import metadata
 from pathlib import Path
 
 from ..files import atomic_write
+from .results import Status
 from .untrusted import clean_text
 
 #: Gradescope user fields that may hold the roster id.
@@ -201,32 +202,28 @@ def find_notebook(submission: Path):
     return None, f"submit exactly one notebook; found {len(found)}: {names}"
 
 
-def _test(var: str, label: str, part: dict, visibility: str) -> dict:
-    lines = [f"{part['points']:g} of {part['max']:g} points."]
-    if part.get("format_error"):
-        lines.append(f"Could not read the answer: {part['format_error']}")
-    if part.get("feedback"):
-        lines.append(part["feedback"])
-    if part.get("diagnosis"):
-        lines.append(f"Diagnosis: {part['diagnosis']}")
-    return {"name": label, "score": part["points"], "max_score": part["max"],
-            "status": "passed" if part["points"] >= part["max"] else "failed",
-            "output": clean_text("\n".join(lines), 4000), "output_format": "text", "visibility": visibility,
-            "tags": [var]}
+def _test(part, visibility: str) -> dict:
+    g = part.grade
+    lines = [f"{part.points:g} of {part.max:g} points."]
+    if g.format_error:
+        lines.append(f"Could not read the answer: {g.format_error}")
+    if g.feedback:
+        lines.append(g.feedback)
+    if g.diagnosis:
+        lines.append(f"Diagnosis: {g.diagnosis}")
+    return {"name": f"Problem {part.problem + 1}, {part.part} ({part.variable})", "score": part.points,
+            "max_score": part.max, "status": "passed" if part.points >= part.max else "failed",
+            "output": "\n".join(lines)[:4000], "output_format": "text", "visibility": visibility, "tags": [part.variable]}
 
 
-def results_json(row: dict, entry: dict, visibility: str, seconds: float) -> dict:
-    """Gradescope's results.json for one graded row (one test per part, in the workbook's order)."""
-    tests = []
-    for var, k, part_name in entry["variables"]:
-        part = row["parts"].get(var)
-        if part is not None:
-            tests.append(_test(var, f"Problem {k + 1}, {part_name} ({var})", part, visibility))
-    notes = "\n".join(f"- {n}" for n in row.get("notes", []))
-    status = "" if row["status"] == "ok" else f"Status: {row['status']}\n"
-    return {"score": round(float(row["total"]), 10), "execution_time": round(seconds, 3),
-            "output": clean_text(f"{status}Total {row['total']:g} of {row['max']:g} points.\n{notes}".strip(), 20000),
-            "output_format": "text", "stdout_visibility": "hidden", "visibility": visibility, "tests": tests}
+def results_json(result, visibility: str, seconds: float) -> dict:
+    """Gradescope's results.json for one :class:`~.results.StudentResult` (one test per part, in the workbook's order)."""
+    notes = "\n".join(f"- {n}" for n in result.notes)
+    status = "" if result.status == Status.OK else f"Status: {result.text}\n"
+    return {"score": result.total, "execution_time": round(seconds, 3),
+            "output": f"{status}Total {result.total:g} of {result.max:g} points.\n{notes}".strip()[:20000],
+            "output_format": "text", "stdout_visibility": "hidden", "visibility": visibility,
+            "tests": [_test(p, visibility) for p in result.parts.values()]}
 
 
 def _zero(reason: str, visibility: str, max_points: float) -> dict:
@@ -236,7 +233,7 @@ def _zero(reason: str, visibility: str, max_points: float) -> dict:
 
 def run(root) -> int:
     """Grade the submission laid out under ``root`` as Gradescope lays it out; 0 when results.json was written."""
-    from .batch import GRADER_ERROR, Job, grade_submission, key_digest, key_fingerprints, load_key, weak_sandbox_error
+    from .batch import Job, grade_submission, key_digest, key_fingerprints, load_key, weak_sandbox_error
     from .gradebook import key_points
     from .sandbox import WEAK, Limits, detect_sandbox, kernel_python
 
@@ -268,11 +265,11 @@ def run(root) -> int:
                                             total_timeout=float(config.get("timeout", 180.0))),
               kind, {"ikin_api.py": (source / "key" / "ikin_api.py").read_bytes()}, key_digest(source / "key"),
               key_fingerprints(key), None, key.get("title", ""), None)
-    row = grade_submission(job)
-    if str(row["status"]).startswith(GRADER_ERROR):
-        print(f"kinegrade: not graded: {row['status']}")
+    result, _, _ = grade_submission(job)
+    if result.status == Status.GRADER_ERROR:
+        print(f"kinegrade: not graded: {result.text}")
         return 3
-    out = results_json(row, entry, visibility, time.monotonic() - started)
+    out = results_json(result, visibility, time.monotonic() - started)
     atomic_write(results, json.dumps(out, indent=2) + "\n")
     return 0
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 import csv
 import io
 
-from .gradebook import MISSING, key_points
+from .gradebook import key_points
 
 LMS = ("canvas", "moodle")
 CANVAS_COLUMNS = ("Student", "ID", "SIS User ID", "SIS Login ID", "Section")
@@ -32,22 +32,22 @@ CANVAS_IDS = ("ID", "SIS User ID", "SIS Login ID")
 MOODLE_IDS = ("email address", "email", "username", "id number", "idnumber")
 
 
-def grade_cell(row) -> str:
-    """The LMS grade of one result row: the total, 0 if missing, empty if the grader failed or never ran.
+def grade_cell(result) -> str:
+    """The LMS grade of one :class:`~.results.StudentResult`: the total (0 if missing), empty where there is no grade.
 
     Examples
     --------
-    >>> grade_cell({"status": "ok", "total": 7.5}), grade_cell({"status": "missing submission", "total": 0})
-    ('7.5', '0')
-    >>> grade_cell({"status": "grader error: the worker was lost", "total": 0}), grade_cell(None)
+    >>> from kinegrade.notebooks.results import Status, StudentResult
+    >>> grade_cell(StudentResult("ada", Status.OK, max=10)), grade_cell(StudentResult("bo", Status.MISSING, max=10))
+    ('0', '0')
+    >>> grade_cell(StudentResult("cy", Status.GRADER_ERROR, "the worker was lost")), grade_cell(None)
     ('', '')
-    >>> grade_cell({"status": "made for another version of the assignment (another key): not graded", "total": 0})
+    >>> grade_cell(StudentResult("di", Status.OTHER_KEY, "made from another key"))
     ''
     """
-    status = str(row.get("status", "")) if row else ""
-    if not row or status.startswith(("grader error", "not graded")) or "(another key)" in status:
+    if result is None or not result.status.has_grade:
         return ""
-    return "0" if row.get("status") == MISSING else f"{float(row.get('total', 0)):g}"
+    return f"{result.total:g}"
 
 
 def _column(columns, name):

@@ -27,9 +27,9 @@ MAX_ANSWER_JSON = 2 * 1024 ** 2
 
 @dataclass
 class RunResult:
-    """What running a notebook gave: a status for the gradebook, notes, raw answer records, whether any cell ran."""
+    """What running a notebook gave: why the kernel failed (empty when it did not), notes, raw answer records."""
 
-    status: str = "ok"
+    failure: str = ""
     notes: list = field(default_factory=list)
     answers: dict = field(default_factory=dict)
     forked: bool = False  # the kernel was forked from the zygote into its sandbox (not started in it)
@@ -153,13 +153,13 @@ def _run_cells(nb, kernel, reader, checkpoint, limits, result) -> None:
             result.notes.append(f"cell {k + 1}: stopped after {limits.cell_timeout:g} s (interrupted)")
         elif run.status in ("timeout", "dead", "total-timeout"):
             if run.status == "total-timeout":
-                result.status = f"total time limit ({limits.total_timeout:g} s) in cell {k + 1}"
+                result.failure = f"total time limit ({limits.total_timeout:g} s) in cell {k + 1}"
             elif run.status == "timeout":
-                result.status = f"cell {k + 1} ran over {limits.cell_timeout:g} s and ignored the interrupt"
+                result.failure = f"cell {k + 1} ran over {limits.cell_timeout:g} s and ignored the interrupt"
             elif run.error:
-                result.status = f"{run.error} in cell {k + 1}"
+                result.failure = f"{run.error} in cell {k + 1}"
             else:
-                result.status = f"{death_reason(kernel.exit_code())} in cell {k + 1}"
+                result.failure = f"{death_reason(kernel.exit_code())} in cell {k + 1}"
             break
         ck = kernel.evaluate(checkpoint)
         answers = _answers(ck.value)
@@ -170,5 +170,5 @@ def _run_cells(nb, kernel, reader, checkpoint, limits, result) -> None:
         if ck.status == "timeout" and kernel.alive():
             continue
         if ck.status in ("dead", "total-timeout", "timeout"):
-            result.status = f"{death_reason(kernel.exit_code())} after cell {k + 1}"
+            result.failure = f"{death_reason(kernel.exit_code())} after cell {k + 1}"
             break

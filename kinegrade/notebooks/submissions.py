@@ -28,7 +28,7 @@ _LMS_TAIL = re.compile(r"^(?:late_)?\d+(?:_\d+)?(?:_.*)?$", re.S)
 
 
 class Rejected(Exception):
-    """The submission cannot be run (not a regular file, empty, not a notebook); the message is the gradebook status."""
+    """The submission cannot be run (not a regular file, empty, not a notebook); the message says why, as the gradebook does."""
 
 
 @dataclass(frozen=True)
