@@ -19,6 +19,7 @@ from enum import StrEnum
 
 import numpy as np
 
+from .robots import Robot
 from .tolerance import Tolerance, ToleranceMode
 
 
@@ -340,25 +341,29 @@ class Part:
         )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Figure:
-    """What to draw: a robot (``Robot.to_dict()``) at joint values ``q`` (home when None).
+    """What to draw: a :class:`~kinegrade.problems.robots.Robot` at joint values ``q`` (home when None).
 
     ``force`` is a tip force to draw, [fx, fy, fz] in the frame named by ``force_frame``.
     """
 
-    robot: dict
+    robot: Robot
     q: tuple | None = None
     force: tuple | None = None
     force_frame: str = ""
 
+    def __post_init__(self):
+        if not isinstance(self.robot, Robot):
+            raise ValueError(f"robot: expected a Robot (Robot.from_dict reads its JSON); got {type(self.robot).__name__}")
+
     def to_dict(self) -> dict:
-        return {"robot": plain(self.robot), "q": None if self.q is None else plain(list(self.q)),
+        return {"robot": plain(self.robot.to_dict()), "q": None if self.q is None else plain(list(self.q)),
                 "force": None if self.force is None else plain(list(self.force)), "force_frame": self.force_frame}
 
     @classmethod
     def from_dict(cls, d: dict) -> "Figure":
-        return cls(d["robot"], None if d.get("q") is None else tuple(d["q"]),
+        return cls(Robot.from_dict(d["robot"]), None if d.get("q") is None else tuple(d["q"]),
                    None if d.get("force") is None else tuple(d["force"]), d.get("force_frame", ""))
 
 

@@ -117,6 +117,16 @@ class Robot:
         """T_sb(θ) by the space product of exponentials."""
         return ref.fk_space(self._S, self.M, theta)
 
+    def joint_poses(self, theta) -> tuple:
+        """(poses, T_sb): for each joint the product of the exponentials of the joints before it (the identity
+        for the first; joint i's axis and point at θ are its home ones moved by it), and T_sb(θ)."""
+        T = np.eye(4)
+        poses = []
+        for S_i, t in zip(self._S.T, np.asarray(theta, dtype=float)):
+            poses.append(T)
+            T = T @ ref.exp_twist(S_i, t)
+        return poses, T @ self.M
+
     def jacobian_space(self, theta) -> np.ndarray:
         return ref.jacobian_space(self._S, theta)
 
@@ -169,17 +179,20 @@ class Robot:
         if "dh" in data:
             if "convention" not in data:
                 raise ValueError("robot file: a DH table needs 'convention': 'standard' or 'modified'")
-            joints = data.get("joints")
+            joints, limits = data.get("joints"), None
             if isinstance(joints, list):
+                if joints and all(isinstance(j, dict) and j.get("limits") is not None for j in joints):
+                    limits = [tuple(float(x) for x in j["limits"]) for j in joints]  # as to_dict writes them
                 joints = "".join(j.get("type", "?") if isinstance(j, dict) else "?" for j in joints)
             if not isinstance(joints, str):
                 raise ValueError("robot file: a DH table needs 'joints', a string such as 'RRP'")
             make = ref.DHChain.from_degrees if degrees else ref.DHChain
             chain = make(data["dh"], joints, data["convention"], data.get("tool"))
-            return robot_from_dh(name, chain, link_lengths=lengths)
+            return robot_from_dh(name, chain, limits if limits and len(limits) == chain.n else None, link_lengths=lengths)
         if "M" not in data:
             raise ValueError("robot file: expected 'M' (the 4×4 home pose) with 'joints' or 'S', or a 'dh' table")
-        M = ref.inverse_transform(ref.inverse_transform(data["M"]))  # validates M as a transform
+        ref.inverse_transform(data["M"])  # validates M as a transform
+        M = np.array(data["M"], dtype=float)
         if "S" in data:
             S = ref.body_screws_from_space(data["S"], np.eye(4))  # validates S (6×n, unit axes)
             joints = tuple(_joint_from_screw(S[:, i]) for i in range(S.shape[1]))

@@ -271,20 +271,21 @@ def test_dask_local_cluster_takes_the_same_path(graded, tmp_path):
 
 
 def test_workbook_cells_are_nbformats_own_cells(monkeypatch):
-    """The workbook's unvalidated cell builders make what nbformat's make (bar the random id), and the
-    workbook is still validated as a whole."""
+    """The one workbook builder's cells are what nbformat makes (bar the random id), and a workbook is still
+    validated as a whole."""
     from nbformat import v4
 
     from kinegrade.notebooks import assign as assign_module
+    from kinegrade.render import workbook as builder
 
-    for ours, theirs in ((assign_module.new_code_cell, v4.new_code_cell), (assign_module.new_markdown_cell, v4.new_markdown_cell)):
-        cell, reference = ours("x = 1\ny = [2]"), theirs("x = 1\ny = [2]")
+    for ours, theirs in ((builder._code, v4.new_code_cell), (builder._markdown, v4.new_markdown_cell)):
+        cell, reference = nbformat.from_dict(ours("x = 1\ny = [2]")), theirs("x = 1\ny = [2]")
         del reference["id"]
-        assert cell == reference and type(cell) is type(reference)
+        assert cell == reference
     spec = spec_from_dict({"title": "Cells", "secret": "cells-secret-1", "problems": [{"type": "twist-from-rates"}]})
     from kinegrade.problems.spec import instances_for
 
-    monkeypatch.setattr(assign_module, "new_code_cell", lambda source: nbformat.from_dict(v4.new_code_cell(source) | {"outputs": "none"}))
+    monkeypatch.setattr(builder, "_code", lambda source, metadata=None: dict(v4.new_code_cell(source)) | {"outputs": "none"})
     with pytest.raises(nbformat.ValidationError):
         assign_module.student_notebook(spec, "ann", instances_for(spec, "ann"))
 

@@ -101,7 +101,7 @@ def check_wrench_transform(i, p):
 
 def check_poe_home(i, p):
     M = ans(i, "M")
-    assert close(M, np.array(i.figure.robot["M"])) and close(M[:3, :3].T @ M[:3, :3], np.eye(3))
+    assert close(M, i.figure.robot.M) and close(M[:3, :3].T @ M[:3, :3], np.eye(3))
     assert close(M[:3, 3], np.array(p["p"]))
     assert set(np.abs(M[:3, :3]).ravel()) <= {0.0, 1.0}
 

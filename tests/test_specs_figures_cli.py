@@ -9,8 +9,9 @@ from hypothesis import given, settings, strategies as st
 
 from kinegrade import problems
 from kinegrade.cli import main
-from kinegrade.problems.figures import render_svg, scene
-from kinegrade.problems.figures.mpl import render
+from kinegrade.problems.figures import scene
+from kinegrade.render.figures.mpl import render
+from kinegrade.render.figures.svg import render_svg
 from kinegrade.problems.model import Figure
 from kinegrade.problems.robots import NAMED, named_robot
 from kinegrade.problems.spec import (
@@ -104,7 +105,7 @@ def test_shipped_specs_cover_every_type():
 
 def test_figures_are_one_scene_drawn_by_two_back_ends_deterministically():
     for name in NAMED:
-        fig = Figure(named_robot(name).to_dict())
+        fig = Figure(named_robot(name))
         svg = render_svg(fig)
         assert svg.startswith("<svg") and svg == render_svg(fig) and "<script" not in svg
         if name in sorted(NAMED)[:2]:  # a PDF takes half a second (render_pages' test checks its determinism too)
@@ -120,15 +121,15 @@ def test_figures_are_one_scene_drawn_by_two_back_ends_deterministically():
             text = render_svg(inst.figure)
             assert "J1" in text and "random" not in text.lower() and "seed" not in text.lower()
     with pytest.raises(ValueError, match="fmt"):
-        render(Figure(named_robot("ur5").to_dict()), "gif")
+        render(Figure(named_robot("ur5")), "gif")
 
 
 def test_a_reused_canvas_draws_the_bytes_of_a_fresh_figure():
     """mpl.render reuses one figure per size; a picture drawn after others equals it drawn first."""
-    from kinegrade.problems.figures import mpl
+    from kinegrade.render.figures import mpl
 
     names = sorted(NAMED)
-    figures = [Figure(named_robot(name).to_dict()) for name in (names[0], names[-1])]
+    figures = [Figure(named_robot(name)) for name in (names[0], names[-1])]
     figures += [i.figure for i in (problems.generate("static-torques", 4), problems.generate("singularities", 5))]
     for fmt, some in (("png", figures), ("svg", figures), ("pdf", figures[-2:])):  # a PDF takes half a second
         fresh = []
@@ -143,7 +144,7 @@ def test_a_reused_canvas_draws_the_bytes_of_a_fresh_figure():
 def test_a_pdf_of_pages_draws_each_figure_as_its_own_pdf_with_each_font_once(tmp_path):
     import subprocess
 
-    from kinegrade.problems.figures.mpl import render_pages
+    from kinegrade.render.figures.mpl import render_pages
 
     figures = [problems.generate("static-torques", 4).figure, problems.generate("jacobian-space", 6).figure]
     (tmp_path / "pages.pdf").write_bytes(render_pages(figures))
@@ -166,7 +167,7 @@ def test_a_pdf_of_pages_draws_each_figure_as_its_own_pdf_with_each_font_once(tmp
 
 
 def _draws_as_its_parent(pictures):
-    from kinegrade.problems.figures import mpl
+    from kinegrade.render.figures import mpl
 
     inherited = bool(vars(mpl._PER_THREAD))  # the parent's canvases or mathtext parser, with their fonts
     return not inherited and [render(sc) for sc, _ in pictures] == [png for _, png in pictures]
@@ -189,7 +190,7 @@ def test_forked_workers_draw_what_their_parent_draws():
 
 def _place_by_the_definition(labels, obstacles, width, height):
     """Label placement as its docstring defines it, box by box (the independent route for _place)."""
-    from kinegrade.problems.figures import Label, _text_box
+    from kinegrade.problems.figures.scene import Label, _text_box
 
     def overlap(a, b):
         w, h = min(a[2], b[2]) - max(a[0], b[0]), min(a[3], b[3]) - max(a[1], b[1])
@@ -221,7 +222,7 @@ def _place_by_the_definition(labels, obstacles, width, height):
 @settings(max_examples=150, deadline=None)
 @given(st.integers(0, 2**32 - 1))
 def test_label_placement_is_its_definition(seed):
-    from kinegrade.problems.figures import _place
+    from kinegrade.problems.figures.scene import _place
 
     rng = np.random.default_rng(seed)
     W, H = 560, 420
@@ -247,6 +248,22 @@ def test_figures_of_a_configuration_show_it():
     assert "at the given joint values" in scene(inst.figure).title
     statics = problems.generate("static-torques", 4)
     assert statics.figure.force is not None and "F" in [lab.text for lab in scene(statics.figure).labels]
+
+
+def test_a_figure_holds_the_robot_and_draws_it_with_the_robots_own_kinematics():
+    from kinegrade.problems.figures import geometry
+    from kinegrade.problems.model import Figure
+
+    with pytest.raises(ValueError, match="robot: expected a Robot"):
+        Figure(named_robot("ur5").to_dict())
+    for type_id in ("poe-fk", "jacobian-space", "dh-fk", "manipulability", "ik-spherical-wrist"):
+        for seed in range(5):
+            fig = problems.generate(type_id, seed).figure
+            q = np.zeros(fig.robot.n) if fig.q is None else np.array(fig.q)
+            *_, T = geometry(fig.robot, q)
+            assert np.allclose(T, fig.robot.fk(q), atol=1e-12), (type_id, seed)
+            again = Figure.from_dict(json.loads(json.dumps(fig.to_dict())))
+            assert again.to_dict() == fig.to_dict() and isinstance(again.robot, type(fig.robot))
 
 
 def run(capsys, *argv):

@@ -22,7 +22,7 @@ from kinegrade.notebooks.assign import student_notebook
 from kinegrade.prairielearn import runtime
 from kinegrade.prairielearn.worker import element_prepare, elements, render_mustache
 from kinegrade.prairielearn.workspace import workspace_files
-from kinegrade.problems.figures import render_svg
+from kinegrade.render.figures.svg import render_svg
 from kinegrade.problems.instance import StudentView
 from kinegrade.problems.model import Kind
 from kinegrade.problems.spec import spec_from_dict
@@ -145,7 +145,7 @@ def test_student_facing_text_has_no_internal_labels(type_id):
             hit = INTERNAL.search(text)
             assert hit is None, (type_id, seed, where, text[max(0, hit.start() - 60):hit.end() + 60])
         if inst.figure is not None:
-            name = inst.figure.robot["name"]
+            name = inst.figure.robot.name
             assert re.fullmatch(r"[A-Z]+ (robot|arm)|planar [23]R arm|PUMA 560|UR5|Stanford arm|SCARA|6R arm with a spherical wrist",
                                 name), name
 

@@ -13,26 +13,23 @@ from __future__ import annotations
 import csv
 import io
 import os
-import re
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from ..files import atomic_write
 from ..progress import Progress
-from ..problems.figures.mpl import render_pages
+from ..render.figures.mpl import render_pages
 from ..problems.instance import KeyView, StudentView
 from ..problems.model import Kind
 from ..problems.spec import Spec, exam_instances
-from ..render.answers import answer_latex, symbol
-from ..render.latex import fit, inline_latex, markdown_latex, points, steps_latex, text
+from ..render.answers import answer_latex
+from ..render.latex import fit, inline_latex, markdown_latex, steps_latex, text
+from ..render.sheet import CONVENTIONS, points_text, problem_sheet
 from ..templating import render
 from .pdf import build_pdf
 
-CONVENTIONS = r"Twists and screws are $[\omega; v]$; vectors are columns; angles in radians unless stated."
 INSTRUCTIONS = ("Show your working in the space under each part and write your final answer in its box. "
                 "Give numbers to at least three significant figures.")
-
-_LETTER = re.compile(r"^\(([a-z])\)\s*")
 
 
 def working_space(slot, cm=None) -> float:
@@ -71,21 +68,15 @@ def answer_box(slot, tag: str = "") -> str:
             "\n\\end{tabular}")
 
 
-def _tags(view, number: int) -> list:
-    """Each part's printed tag: "3" for a one-part problem, else "3(a)", "3(b)", ... (the prompt's own letter)."""
-    if len(view.slots) == 1:
-        return [str(number)]
-    out = []
-    for k, slot in enumerate(view.slots):
-        m = _LETTER.match(slot.prompt)
-        out.append(f"{number}({m.group(1) if m else 'abcdefghijklmnopqrstuvwxyz'[k]})")
-    return out
-
-
-def _part(slot, tag, body, space=0.0) -> dict:
-    return {"tag": tag, "points": points(slot.points), "prompt": inline_latex(_LETTER.sub("", slot.prompt, count=1)),
-            "choices": [{"number": c.number, "text": text(c.text)} for c in slot.choices], "body": body,
+def _part(sheet, part, body, space=0.0) -> dict:
+    return {"tag": sheet.label(part), "points": part.points, "prompt": inline_latex(part.body),
+            "choices": [{"number": c.number, "text": text(c.text)} for c in part.choices], "body": body,
             "space": f"{space:g}cm" if space else ""}
+
+
+def _problem(sheet, figure, parts, steps="") -> dict:
+    return {"number": sheet.number, "title": text(sheet.title), "points": sheet.points,
+            "statement": markdown_latex(sheet.statement), "figure": figure, "parts": parts, "steps": steps}
 
 
 def exam_problem(view: StudentView, number: int, title: str, figure: dict | None, space=None) -> dict:
@@ -96,17 +87,16 @@ def exam_problem(view: StudentView, number: int, title: str, figure: dict | None
     """
     if not isinstance(view, StudentView):
         raise TypeError("exam_problem takes a StudentView: the exam is built from the student view only")
-    parts = [_part(s, t, answer_box(s, t), working_space(s, space)) for s, t in zip(view.slots, _tags(view, number))]
-    return {"number": number, "title": text(title), "points": points(view.points), "statement": markdown_latex(view.statement),
-            "figure": figure, "parts": parts, "steps": ""}
+    sheet = problem_sheet(view, number, title)
+    return _problem(sheet, figure, [_part(sheet, p, answer_box(p.slot, sheet.label(p)), working_space(p.slot, space))
+                                    for p in sheet.parts])
 
 
 def key_problem(kv: KeyView, number: int, title: str, figure: dict | None) -> dict:
     """One key problem's data: the statement, each part's answer, and the worked steps."""
-    view = kv.student
-    parts = [_part(s, t, fit(f"{symbol(s.name)} = {answer_latex(kv.part(s.name))}")) for s, t in zip(view.slots, _tags(view, number))]
-    return {"number": number, "title": text(title), "points": points(view.points), "statement": markdown_latex(view.statement),
-            "figure": figure, "parts": parts, "steps": steps_latex(kv.steps)}
+    sheet = problem_sheet(kv, number, title)
+    parts = [_part(sheet, p, fit(f"{p.symbol} = {answer_latex(p.answer)}")) for p in sheet.parts]
+    return _problem(sheet, figure, parts, steps_latex(sheet.steps))
 
 
 def figure_pages(figures, path: Path, root: Path) -> dict:
@@ -131,7 +121,8 @@ def document_latex(spec: Spec, problems: list, heading: str, key: bool, total: f
     """
     figure_files = sorted({p["figure"]["file"] for p in problems if p["figure"]})
     return render("latex", "exam/document.tex.j2", title=text(spec.title), course=text(spec.course), heading=text(heading),
-                  key=key, problems=problems, total=points(total), conventions=CONVENTIONS, instructions=INSTRUCTIONS,
+                  key=key, problems=problems, total=points_text(total), conventions=inline_latex(CONVENTIONS),
+                  instructions=INSTRUCTIONS,
                   page_break=spec.paper["page_break"] == "problem", cover=cover, figure_files=figure_files)
 
 

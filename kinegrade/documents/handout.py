@@ -17,11 +17,11 @@ from pathlib import Path
 
 from ..files import atomic_write
 from ..progress import Progress
-from ..problems.figures.mpl import render as render_figure
+from ..render.figures.mpl import render as render_figure
 from ..problems.instance import StudentView
 from ..problems.spec import Spec, instances_for
-from ..render.answers import shape_words
 from ..render.markdown import inline_markdown, markdown_text
+from ..render.sheet import CONVENTIONS, problem_sheet
 from ..templating import render
 from .exam import _space, document_latex, exam_problem, figure_pages
 from .keys import SAMPLE
@@ -34,11 +34,13 @@ def handout_markdown(spec: Spec, student: str, views, figures: dict) -> str:
         raise TypeError("handout_markdown takes StudentViews: a handout is built from the student view only")
     problems = []
     for k, (view, p) in enumerate(zip(views, spec.problems), 1):
-        parts = [{"prompt": inline_markdown(s.prompt), "points": f"{s.points:g}", "shape": shape_words(s),
-                  "choices": s.choices} for s in view.slots]
-        problems.append({"number": k, "title": p.title, "points": f"{view.points:g}", "statement": markdown_text(view.statement),
-                         "figure": figures.get(k), "parts": parts})
-    return render("markdown", "handout/handout.md.j2", title=spec.title, course=spec.course, student=student, problems=problems)
+        sheet = problem_sheet(view, k, p.title)
+        parts = [{"prompt": inline_markdown(s.prompt), "points": s.points, "shape": s.shape_words, "choices": s.choices}
+                 for s in sheet.parts]
+        problems.append({"number": k, "title": sheet.title, "points": sheet.points, "statement": markdown_text(sheet.statement),
+                         "figure": figures.get(k), "figure_alt": sheet.figure_alt, "parts": parts})
+    return render("markdown", "handout/handout.md.j2", title=spec.title, course=spec.course, student=student, problems=problems,
+                  conventions=inline_markdown(CONVENTIONS))
 
 
 def write_handouts(spec: Spec, students, out_dir, pdf: bool = True, jobs: int | None = None, progress=False) -> dict:

@@ -14,10 +14,11 @@ from markupsafe import Markup
 
 from ..files import atomic_write, read_json
 from ..progress import Progress
-from ..problems.figures import render_svg
+from ..render.figures.svg import render_svg
 from ..problems.spec import Spec, instances_for
-from ..render.answers import answer_latex, symbol
+from ..render.answers import answer_latex
 from ..render.html import inline_html, markdown_html, mathml, steps_html
+from ..render.sheet import CONVENTIONS, problem_sheet
 from ..templating import render
 from .exam import document_latex, key_problem
 from .problemset import instance_markdown
@@ -34,18 +35,16 @@ def key_html(spec: Spec, student: str, instances) -> str:
     """One student's key as a standalone HTML page (math as MathML)."""
     problems = []
     for k, (inst, p) in enumerate(zip(instances, spec.problems), 1):
-        kv = inst.key_view()
-        parts = []
-        for slot in kv.student.slots:
-            part = kv.part(slot.name)
-            parts.append({"label": Markup(mathml(symbol(slot.name))), "points": f"{slot.points:g}",
-                          "prompt": Markup(inline_html(slot.prompt, mathml)), "choices": slot.choices,
-                          "answer": Markup(mathml(f"{symbol(slot.name)} = {answer_latex(part)}"))})
-        svg = render_svg(inst.figure) if inst.figure is not None else None
-        problems.append({"number": k, "title": p.title, "points": f"{inst.points:g}", "type": inst.type, "seed": inst.seed,
-                         "statement": Markup(markdown_html(inst.statement, mathml)), "figure": Markup(svg) if svg else None,
-                         "parts": parts, "steps": Markup(steps_html(kv.steps, mathml))})
-    return render("html", "keys/key.html.j2", title=spec.title, student=student, css=_css(), problems=problems)
+        sheet = problem_sheet(inst.key_view(), k, p.title)
+        parts = [{"label": Markup(mathml(part.symbol)), "points": part.points, "prompt": Markup(inline_html(part.prompt, mathml)),
+                  "choices": part.choices, "answer": Markup(mathml(f"{part.symbol} = {answer_latex(part.answer)}"))}
+                 for part in sheet.parts]
+        svg = render_svg(sheet.figure) if sheet.figure is not None else None
+        problems.append({"number": k, "title": sheet.title, "points": sheet.points, "type": sheet.type, "seed": sheet.seed,
+                         "statement": Markup(markdown_html(sheet.statement, mathml)), "figure": Markup(svg) if svg else None,
+                         "parts": parts, "steps": Markup(steps_html(sheet.steps, mathml))})
+    return render("html", "keys/key.html.j2", title=spec.title, student=student, css=_css(), problems=problems,
+                  conventions=Markup(inline_html(CONVENTIONS, mathml)))
 
 
 def key_markdown(spec: Spec, student: str, instances) -> str:

@@ -6,37 +6,31 @@ import json
 from pathlib import Path
 
 from ..files import atomic_write
-from ..problems.figures import render_svg
-from ..problems.figures.mpl import render as render_figure
+from ..render.figures.svg import render_svg
+from ..render.figures.mpl import render as render_figure
 from ..problems.instance import Instance
 from ..problems.model import Kind
-from ..render.answers import answer_latex, symbol, typed
+from ..render.answers import answer_latex, typed
 from ..render.markdown import inline_markdown, markdown_text, steps_markdown
+from ..render.sheet import CONVENTIONS, problem_sheet
 from ..templating import render
 
-CONVENTIONS = "Conventions: twists and screws are $[\\omega; v]$; vectors are columns; angles in radians."
 
-
-def _points(x: float) -> str:
-    return f"{x:g} point{'' if x == 1 else 's'}"
+def _answer(p) -> str:
+    if p.kind == Kind.CHOICE:
+        return f"{int(p.answer[0, 0])} ({p.choice(p.answer[0, 0]).text})"
+    return f"$${answer_latex(p)}$$ (typed `{typed(p.answer, 6)}`)" if p.answer.size > 1 else f"${answer_latex(p)}$"
 
 
 def instance_markdown(inst: Instance, number: int, figure: str | None, answers=True) -> str:
     """One problem as Markdown: statement, figure, parts (with their numbered choices), and the key."""
-    view = inst.key_view()
-    parts = []
-    for slot in view.student.slots:
-        p = view.part(slot.name)
-        if p.kind == Kind.CHOICE:
-            shown = f"{int(p.answer[0, 0])} ({p.choice(p.answer[0, 0]).text})"
-        else:
-            a = p.answer
-            shown = f"$${answer_latex(p)}$$ (typed `{typed(a, 6)}`)" if a.size > 1 else f"${answer_latex(p)}$"
-        parts.append({"label": f"${symbol(slot.name)}$", "points": f"{slot.points:g}", "prompt": inline_markdown(slot.prompt),
-                      "choices": slot.choices, "answer": shown})
-    return render("markdown", "problemset/problem.md.j2", number=number, title=inst.title, type=inst.type, seed=inst.seed,
-                  points=_points(inst.points), figure=figure, figure_alt=f"figure of problem {number}",
-                  statement=markdown_text(inst.statement), parts=parts, answers=answers, steps=steps_markdown(inst.steps))
+    sheet = problem_sheet(inst.key_view(), number)
+    parts = [{"label": f"${p.symbol}$", "points": p.points, "prompt": inline_markdown(p.prompt), "choices": p.choices,
+              "answer": _answer(p.answer)} for p in sheet.parts]
+    return render("markdown", "problemset/problem.md.j2", number=number, title=sheet.title, type=sheet.type, seed=sheet.seed,
+                  points=f"{sheet.points} point{'' if sheet.points == '1' else 's'}", figure=figure,
+                  figure_alt=sheet.figure_alt, statement=markdown_text(sheet.statement), parts=parts, answers=answers,
+                  steps=steps_markdown(sheet.steps))
 
 
 def write_figures(inst: Instance, out_dir: Path, stem: str):
@@ -52,7 +46,7 @@ def write_problem_set(instances, out_dir, title="Problem set") -> Path:
     """OUT/instances/*.json, OUT/all.json, OUT/figures/*.svg|png and OUT/problem-set.md; returns the Markdown path."""
     out = Path(out_dir)
     records = []
-    body = [f"# {title}", "", CONVENTIONS, ""]
+    body = [f"# {title}", "", inline_markdown(CONVENTIONS), ""]
     for k, inst in enumerate(instances, 1):
         stem = f"{k:02d}-{inst.type}"
         atomic_write(out / "instances" / f"{stem}.json", inst.to_json() + "\n")

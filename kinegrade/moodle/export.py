@@ -31,11 +31,12 @@ from pathlib import Path
 import numpy as np
 
 from ..files import atomic_write
-from ..problems.figures.mpl import render as render_figure
+from ..render.figures.mpl import render as render_figure
 from ..problems.model import Kind, integer_weights
 from ..problems.spec import Spec, quiz_instance
 from ..render.answers import cloze_help, shown
 from ..render.html import escape, inline_html, markdown_html, steps_html
+from ..render.sheet import problem_sheet
 
 MAX_VARIANTS = 500
 
@@ -99,18 +100,16 @@ def _blank(part, slot, weight: int) -> str:
 
 
 def question_html(inst, weights) -> str:
-    """The Cloze question text of one variant (HTML with the blanks), from its student view."""
-    view = inst.student_view()
-    out = [markdown_html(view.statement, math=moodle_math, table_attrs='style="border-collapse:collapse"')]
-    if view.figure is not None:
-        alt = escape(f"Figure: {view.figure.robot.get('name', 'the robot')}")
-        out.append(f'<p><img src="@@PLUGINFILE@@/figure.png" alt="{alt}" style="max-width:100%"></p>')
-    for slot, w in zip(view.slots, weights):
-        part = inst.part(slot.name)
-        text = f"<p>{inline_html(slot.prompt, moodle_math)} ({slot.points:g} pt)</p>"
-        if slot.choices:
-            text += "<ol>" + "".join(f'<li value="{c.number}">{inline_html(c.text, moodle_math)}</li>' for c in slot.choices) + "</ol>"
-        text += f"<div>{_blank(part, slot, w)}</div><p><small>{escape(cloze_help(slot))}</small></p>"
+    """The Cloze question text of one variant (HTML with the blanks): its student view's sheet, and each part's blanks."""
+    sheet = problem_sheet(inst.student_view(), 1)
+    out = [markdown_html(sheet.statement, math=moodle_math, table_attrs='style="border-collapse:collapse"')]
+    if sheet.figure is not None:
+        out.append(f'<p><img src="@@PLUGINFILE@@/figure.png" alt="{escape(sheet.figure_alt)}" style="max-width:100%"></p>')
+    for p, w in zip(sheet.parts, weights):
+        text = f"<p>{inline_html(p.prompt, moodle_math)} ({p.points} pt)</p>"
+        if p.choices:
+            text += "<ol>" + "".join(f'<li value="{c.number}">{inline_html(c.text, moodle_math)}</li>' for c in p.choices) + "</ol>"
+        text += f"<div>{_blank(inst.part(p.name), p.slot, w)}</div><p><small>{escape(cloze_help(p.slot))}</small></p>"
         out.append(text)
     return "\n".join(out)
 

@@ -23,24 +23,14 @@ from importlib.resources import files
 from pathlib import Path
 
 import nbformat
-from nbformat import NotebookNode
-from nbformat.v4 import new_notebook
 
 from ..files import atomic_write, validate_ids
-from ..problems.figures.mpl import render as render_figure
+from ..render.figures.mpl import render as render_figure
 from ..problems.instance import StudentView
 from ..problems.spec import Spec, instances_for
-from ..render.answers import parameter_code, python_literal, shape_words
-from ..render.markdown import inline_markdown, markdown_text, steps_markdown
+from ..render.sheet import problem_sheet
+from ..render.workbook import variable, workbook as build_workbook
 from ..templating import render
-
-IMPORTS = "import numpy as np\nfrom scipy.linalg import expm, logm\nfrom ikin_api import IKinBody, IKinSpace"
-
-
-def variable(problem: int, part: str) -> str:
-    """The notebook variable of a part: p1_J_s, p2_theta, ..."""
-    return f"p{problem + 1}_{re.sub(r'[^0-9A-Za-z_]', '_', part)}"
-
 
 @lru_cache(maxsize=32)
 def _figure_png(figure_json: str) -> str:
@@ -50,68 +40,31 @@ def _figure_png(figure_json: str) -> str:
     return base64.b64encode(render_figure(Figure.from_dict(json.loads(figure_json)), "png")).decode()
 
 
+def _embedded(figure) -> str:
+    return _figure_png(json.dumps(figure.to_dict(), sort_keys=True))
+
+
 def ikin_api() -> bytes:
     """The ``ikin_api.py`` beside every workbook (IKinBody/IKinSpace with Modern Robotics' semantics)."""
     return files("kinegrade.templates").joinpath("notebooks", "ikin_api.py").read_bytes()
-
-
-def new_code_cell(source: str) -> NotebookNode:
-    """A code cell, as ``nbformat.v4.new_code_cell`` makes it but not validated on its own.
-
-    nbformat checks each new cell against its schema with jsonschema, which took most of the
-    time of building a workbook; :func:`workbook` validates the whole notebook once instead.
-    """
-    return NotebookNode(cell_type="code", metadata=NotebookNode(), execution_count=None, source=source, outputs=[])
-
-
-def new_markdown_cell(source: str) -> NotebookNode:
-    """A Markdown cell (see :func:`new_code_cell`)."""
-    return NotebookNode(cell_type="markdown", source=source, metadata=NotebookNode())
-
-
-def _choices_md(slot) -> str:
-    return "\n\n" + "\n".join(f"{c.number}. {inline_markdown(c.text)}" for c in slot.choices) if slot.choices else ""
 
 
 def workbook(spec: Spec, student: str, views, keys=None, fingerprint: str | None = None):
     """A student's workbook from their student views; with ``keys`` (key views) the solution notebook.
 
     ``fingerprint`` (see :func:`fingerprint`) goes into the notebook's metadata, so the
-    grader can tell a workbook made for another version.
+    grader can tell a workbook made for another version. The layout is the one workbook
+    builder's (:mod:`kinegrade.render.workbook`); the notebook is validated against nbformat's schema.
     """
-    solution = keys is not None
-    nb = new_notebook()
-    nb.metadata["kinegrade"] = {"assignment": spec.slug, "student": student, "solution": solution}
+    if not all(isinstance(v, StudentView) for v in views):
+        raise TypeError("workbook takes StudentViews: a workbook is built from the student view only")
+    meta = {"assignment": spec.slug, "student": student, "solution": keys is not None}
     if fingerprint:
-        nb.metadata["kinegrade"]["fingerprint"] = fingerprint
-    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
-    nb.cells.append(new_markdown_cell(render("markdown", "notebooks/intro.md.j2", title=spec.title, student=student).strip()))
-    nb.cells.append(new_code_cell(IMPORTS))
-    for k, view in enumerate(views):
-        if not isinstance(view, StudentView):
-            raise TypeError("workbook takes StudentViews: a workbook is built from the student view only")
-        md = new_markdown_cell(f"## Problem {k + 1}: {spec.problems[k].title} ({view.points:g} points)\n\n{markdown_text(view.statement)}")
-        if view.figure is not None:
-            md.attachments = {"figure.png": {"image/png": _figure_png(json.dumps(view.figure.to_dict(), sort_keys=True))}}
-            md.source += "\n\n![figure](attachment:figure.png)"
-        nb.cells.append(md)
-        nb.cells.append(new_code_cell(parameter_code(k, view.given)))
-        for slot in view.slots:
-            var = variable(k, slot.name)
-            if solution:
-                part = keys[k].part(slot.name)
-                value = part.answer if not part.kind.is_number else float(part.answer[0, 0])
-                source = f"{var} = {python_literal(value)}"
-            else:
-                source = f"{var} = None  # your answer: {shape_words(slot)}"
-            cell = new_code_cell(source)
-            cell.metadata["kinegrade"] = {"problem": k, "part": slot.name, "variable": var}
-            nb.cells.append(new_markdown_cell(f"**`{var}`** ({slot.points:g} pt): {inline_markdown(slot.prompt)}{_choices_md(slot)}"))
-            nb.cells.append(cell)
-        if solution:
-            nb.cells.append(new_markdown_cell(f"### Worked solution\n\n{steps_markdown(keys[k].steps)}"))
-    for k, cell in enumerate(nb.cells):  # nbformat draws random ids; ours are stable, so the output is reproducible
-        cell.id = f"cell-{k}"
+        meta["fingerprint"] = fingerprint
+    sheets = [problem_sheet(keys[k] if keys is not None else v, k + 1, p.title)
+              for k, (v, p) in enumerate(zip(views, spec.problems))]
+    intro = render("markdown", "notebooks/intro.md.j2", title=spec.title, student=student)
+    nb = nbformat.from_dict(build_workbook(sheets, intro=intro, metadata={"kinegrade": meta}, figure_png=_embedded))
     nbformat.validate(nb)
     return nb
 

@@ -34,7 +34,7 @@ INFO_KEYS = {"uuid", "type", "title", "topic", "tags", "clientFiles", "clientTem
 COLOURS = ("blue3", "green3", "orange3", "purple3", "red3", "turquoise3", "yellow3", "pink3", "brown3", "gray3")
 
 #: What ships to PrairieLearn, as paths inside the kinegrade package: pure math, the problem
-#: model and catalogue, the SVG figures, the grader, the HTML and answer renderers, the runtime.
+#: model and catalogue, the figures' scenes and their SVG back end, the grader, the HTML and answer renderers, the runtime.
 #: Nothing here may import matplotlib, jinja2, nbformat or tomllib.
 RUNTIME = (
     "reference/__init__.py", "reference/_checks.py", "reference/_kernels.py", "reference/analytic_ik.py",
@@ -42,12 +42,14 @@ RUNTIME = (
     "reference/statics.py", "reference/velocity.py",
     "problems/__init__.py", "problems/model.py", "problems/tolerance.py", "problems/instance.py", "problems/registry.py", "problems/robots.py", "problems/options.py",
     "problems/text.py", "problems/steps.py", "problems/closed_form_steps.py", "problems/mistakes.py", "problems/solution_sets.py", "problems/figures/__init__.py",
+    "problems/figures/scene.py",
     "problems/catalogue/__init__.py", "problems/catalogue/screws.py", "problems/catalogue/poe.py",
     "problems/catalogue/jacobians.py", "problems/catalogue/dh.py", "problems/catalogue/velocity.py",
     "problems/catalogue/statics.py", "problems/catalogue/ik.py",
     "grader/__init__.py", "grader/analytics.py", "grader/compare.py", "grader/grading.py", "grader/ik.py",
     "grader/parse.py", "grader/results.py",
-    "render/__init__.py", "render/html.py", "render/answers.py", "render/markdown.py",
+    "render/__init__.py", "render/html.py", "render/answers.py", "render/markdown.py", "render/sheet.py",
+    "render/workbook.py", "render/figures/__init__.py", "render/figures/svg.py",
     "prairielearn/__init__.py", "prairielearn/runtime.py", "prairielearn/workspace.py",
     "templates/notebooks/ikin_api.py",
 )

@@ -37,10 +37,11 @@ import numpy as np
 
 from ..grader import FormatError, grade_instance, parse_matrix
 from ..problems import generate as generate_instance
-from ..problems.figures import render_svg
+from ..render.figures.svg import render_svg
 from ..problems.model import Kind, integer_weights
-from ..render.answers import shape_help, shown, typed
+from ..render.answers import shown, typed
 from ..render.html import escape, inline_html, markdown_html
+from ..render.sheet import problem_sheet
 from .workspace import workspace_files
 
 SEED_MODULUS = 2 ** 63
@@ -123,19 +124,20 @@ def generate(data, type_id, options, points, workspace=False):
     """Fill ``params`` (the rendered student view) and ``correct_answers``; with ``workspace``, the JupyterLab files."""
     inst = instance_of(data, type_id, options, points)
     view = inst.student_view()
+    sheet = problem_sheet(view, 1)
     params = data["params"]
     if workspace:
         params["_workspace_files"] = workspace_files(view, inst.title)
     params["fingerprint"] = fingerprint(inst)
     params["reads_rows_as_columns"] = True  # for the local tester: a row typed for a column is graded as the column
-    params["statement"] = markdown_html(view.statement)
-    params["figure"] = view.figure is not None
-    params["figure_alt"] = f"Figure: {view.figure.robot.get('name', 'the robot')}" if view.figure is not None else ""
+    params["statement"] = markdown_html(sheet.statement)
+    params["figure"] = sheet.figure is not None
+    params["figure_alt"] = sheet.figure_alt
     params["parts"] = []
-    for slot, weight in zip(view.slots, integer_weights([s.points for s in view.slots])):
-        part = inst.part(slot.name)
+    for p, weight in zip(sheet.parts, integer_weights([s.points for s in view.slots])):
+        slot, part = p.slot, inst.part(p.name)
         t = slot.tolerance
-        entry = {"name": slot.name, "prompt": inline_html(slot.prompt), "help": shape_help(slot),
+        entry = {"name": slot.name, "prompt": inline_html(p.prompt), "help": p.typing_help,
                  "matrix": not slot.kind.is_number, "scalar": slot.kind == Kind.SCALAR, "count": slot.kind == Kind.COUNT,
                  "choice": slot.kind == Kind.CHOICE, "weight": weight, "comparison": t.mode.value, "rtol": float(t.rtol),
                  "atol": float(t.atol), "digits": int(t.digits), "choices": []}

@@ -576,11 +576,13 @@ def check_workspace(data, course, qdir, expected, report):
                     nbformat.validate(nbformat.from_dict(nb))
                 except nbformat.ValidationError as exc:
                     raise Failure(f"workspace {name} fails nbformat.validate: {str(exc).splitlines()[0]}") from None
-            cells = [c for c in nb.get("cells", []) if c.get("cell_type") == "code"
-                     and "parameters" in c.get("metadata", {}).get("tags", [])]
-            if not cells:
+            code = [c for c in nb.get("cells", []) if c.get("cell_type") == "code"]
+            tagged = [k for k, c in enumerate(code) if "parameters" in c.get("metadata", {}).get("tags", [])]
+            if not tagged:
                 raise Failure(f"workspace {name} has no code cell tagged 'parameters' (the variant's given data)")
-            source = "".join(cells[0]["source"]) if isinstance(cells[0]["source"], list) else cells[0]["source"]
+            # the cells a student runs first: from the top down to the parameters cell (its imports included)
+            source = "\n".join("".join(c["source"]) if isinstance(c["source"], list) else c["source"]
+                                for c in code[:tagged[0] + 1])
             run = subprocess.run([sys.executable, "-c", _RUN_PARAMETERS], input=source, capture_output=True, text=True,
                                  cwd=home, timeout=120)
             if run.returncode != 0:

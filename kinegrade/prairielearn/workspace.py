@@ -17,9 +17,8 @@ from __future__ import annotations
 import json
 
 from ..problems.instance import StudentView
-from ..problems.model import Kind
-from ..render.answers import parameter_code, shape_words
-from ..render.markdown import inline_markdown, markdown_text
+from ..render.sheet import problem_sheet
+from ..render.workbook import workbook as build_workbook
 
 WORKBOOK = "Workbook.ipynb"
 IKIN_API = "ikin_api.py"
@@ -32,70 +31,28 @@ WORKSPACE_OPTIONS = {"image": "prairielearn/workspace-jupyterlab-python", "port"
 MAX_BYTES = 200_000
 
 HOW_TO = ("Work in this notebook, then type your answers into the boxes of the question beside it: the boxes are "
-          "what is graded. Run the cells from the top (the first defines the given data); `ikin_api.py` next to this "
-          "notebook has `IKinBody` and `IKinSpace` (Modern Robotics' conventions: screws $[\\omega; v]$ as columns, "
-          "radians). The last cell prints what to type into each box. This notebook is saved with each submission, "
-          "for your instructor to see.")
-
-PRINT_HELPER = '''def what_to_type(x):
-    """What to type into the question's box for the answer x: a column for a vector, rows for a matrix."""
-    if x is None:
-        return "(not answered yet)"
-    a = np.asarray(x, dtype=float)
-    if a.ndim == 0 or a.size == 1:
-        return repr(float(a.ravel()[0]))
-    if a.ndim == 1:
-        a = a.reshape(-1, 1)
-    return str(a.tolist())
-
-'''
-
-
-def answer_variable(slot_name: str) -> str:
-    """The workbook variable of a part: ``answer_J_s``, ``answer_theta`` (never a given name)."""
-    return "answer_" + "".join(c if c.isalnum() or c == "_" else "_" for c in slot_name)
-
-
-def _cell(kind: str, k: int, source: str, tags=()) -> dict:
-    cell = {"id": f"cell-{k}", "cell_type": kind, "metadata": {"tags": list(tags)} if tags else {}, "source": source}
-    if kind == "code":
-        cell |= {"execution_count": None, "outputs": []}
-    return cell
+          "what is graded. Run the cells from the top (the cell tagged `parameters` defines the given data); "
+          "`ikin_api.py` next to this notebook has `IKinBody` and `IKinSpace` (Modern Robotics' conventions: screws "
+          "$[\\omega; v]$ as columns, radians). The last cell prints what to type into each box. This notebook is saved "
+          "with each submission, for your instructor to see.")
 
 
 def workbook(view: StudentView, title: str) -> dict:
-    """The variant's workbook as an nbformat 4 notebook (a dict), from the student view only.
+    """The variant's workbook as an nbformat 4 notebook (a dict), from the student view only (the one workbook
+    builder's layout, :mod:`kinegrade.render.workbook`, with the workspace's introduction and a last cell that
+    prints what to type into each box).
 
     Examples
     --------
     >>> from kinegrade import problems
     >>> nb = workbook(problems.generate("poe-fk", seed=1).student_view(), "FK")
-    >>> [c["cell_type"] for c in nb["cells"]][:3], "parameters" in nb["cells"][1]["metadata"]["tags"]
-    (['markdown', 'code', 'markdown'], True)
+    >>> [c["cell_type"] for c in nb["cells"]][:4], "parameters" in nb["cells"][3]["metadata"]["tags"]
+    (['markdown', 'code', 'markdown', 'code'], True)
     """
     if not isinstance(view, StudentView):
         raise TypeError("workbook takes a StudentView: a workspace is built from the student view only")
-    given = parameter_code(0, view.given).replace("for problem 1 ", "")
-    cells = [("markdown", f"# {title}\n\n{HOW_TO}", ()),
-             ("code", "import numpy as np\nfrom ikin_api import IKinBody, IKinSpace\n\n" + given, ("parameters",)),
-             ("markdown", markdown_text(view.statement) + ("\n\n(The figure is on the question's page.)" if view.figure else ""), ())]
-    for slot in view.slots:
-        choices = "".join(f"\n{c.number}. {inline_markdown(c.text)}" for c in slot.choices)
-        what = "the number of your choice" if slot.kind == Kind.CHOICE else shape_words(slot)
-        cells.append(("markdown", f"**{inline_markdown(slot.prompt)}**" + (f"\n{choices}" if choices else ""), ()))
-        cells.append(("code", f"{answer_variable(slot.name)} = None  # your answer: {what}", ()))
-    prints = "".join(f"print({json.dumps(_label(slot))}, what_to_type({answer_variable(slot.name)}))\n" for slot in view.slots)
-    cells.append(("markdown", "What to type into each box of the question:", ()))
-    cells.append(("code", PRINT_HELPER + prints.rstrip("\n"), ()))
-    return {"nbformat": 4, "nbformat_minor": 5,
-            "metadata": {"kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"},
-                         "language_info": {"name": "python"}},
-            "cells": [_cell(kind, k, source, tags) for k, (kind, source, tags) in enumerate(cells)]}
-
-
-def _label(slot) -> str:
-    prompt = slot.prompt
-    return (prompt[:3] if prompt.startswith("(") and prompt[2:3] == ")" else slot.name.replace("_", " ")) + ":"
+    return build_workbook([problem_sheet(view, 1, title)], intro=f"# {title}\n\n{HOW_TO}",
+                          figure_note="(The figure is on the question's page.)", what_to_type=True)
 
 
 def workspace_files(view: StudentView, title: str) -> list:

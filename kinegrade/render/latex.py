@@ -120,14 +120,3 @@ def steps_latex(steps) -> str:
     """Worked steps as an enumerate list: each title, then its display math."""
     items = [r"\item " + inline_latex(s.title) + ": " + fit(s.latex) for s in steps]
     return "\\begin{enumerate}\n" + "\n".join(items) + "\n\\end{enumerate}" if items else ""
-
-
-def points(x: float) -> str:
-    """Points as printed: whole numbers bare, else at most one decimal.
-
-    Examples
-    --------
-    >>> points(5), points(2.5), points(1.66667)
-    ('5', '2.5', '1.7')
-    """
-    return re.sub(r"\.0$", "", f"{x:.1f}")

@@ -80,7 +80,7 @@ def dh_fk(rng, robot, convention, joints, n, hand):
                  f"Find ${{}}^0T_{{{rb.n}}}$ at {angles_text(q, chain.joints)}.")
     return Draft(dh_given(rb) | {"q": q}, statement,
                  [part("T_0n", f"${{}}^0T_{{{rb.n}}}$", Kind.TRANSFORM, T, mistakes)], rs.dh_fk_steps(chain, q),
-                 Figure(rb.to_dict()))
+                 Figure(rb))
 
 
 @register("dh-jacobian", "Geometric Jacobian from DH", "Denavit–Hartenberg", DH_OPTIONS)
@@ -101,7 +101,7 @@ def dh_jacobian(rng, robot, convention, joints, n, hand):
                  f"At {angles_text(q, chain.joints)}, find the geometric Jacobian $J = \\begin{{bmatrix}} J_v \\\\ J_\\omega \\end{{bmatrix}}$ "
                  f"(rows $[v; \\omega]$: the velocity of the origin of frame {rb.n} and the angular velocity, in base-frame axes).")
     return Draft(dh_given(rb) | {"q": q}, statement, [part("J", "$J(q)$, 6×n, rows $[v; \\omega]$", Kind.JACOBIAN, J, mistakes)],
-                 steps, Figure(rb.to_dict()))
+                 steps, Figure(rb))
 
 
 @register("dh-to-poe", "PoE description of a DH robot", "Denavit–Hartenberg", DH_OPTIONS)
@@ -120,4 +120,4 @@ def dh_to_poe(rng, robot, convention, joints, n, hand):
     steps += [s for i in range(rb.n) for s in rs.screw_steps(S[:, i], i + 1)]
     return Draft(dh_given(rb), statement,
                  [part("M", "(a) $M$", Kind.TRANSFORM, M, M_mistakes), part("S", "(b) $S$", Kind.MATRIX, S, S_mistakes)], steps,
-                 Figure(rb.to_dict()))
+                 Figure(rb))

@@ -79,7 +79,7 @@ def ik_numerical(rng, robot, frame, n, joints):
     parts = [part("theta1", "(a) $\\theta^1$", Kind.VECTOR, theta1, m1, tolerance=Tolerance("relabs", 1e-2, 1e-2)),
              part("theta", "(b) the converged $\\theta$", Kind.JOINT_ANGLES, solve.theta, m_theta, check=ik_check(rb, T))]
     given = robot_given(rb, screws=("S", "B")) | {"T_sd": T_shown, "theta0": theta0, "eomg": 1e-3, "ev": 1e-3}
-    return Draft(given, statement, parts, rs.ik_steps(solve), Figure(rb.to_dict()))
+    return Draft(given, statement, parts, rs.ik_steps(solve), Figure(rb))
 
 
 def _count_and_set(sols, n, check, count_prompt="How many solutions are there?"):
@@ -126,7 +126,7 @@ def ik_planar_2r(rng, case):
                  f"How many solutions $(\\theta_1, \\theta_2)$ are there, and what are they (radians)?")
     steps = planar_2r_steps(l[0], l[1], x, y)
     return Draft({"link_lengths": list(l), "target": [x, y]}, statement, _count_and_set(sols, 2, ik_check(rb, T, position_only=True)),
-                 steps, Figure(rb.to_dict()))
+                 steps, Figure(rb))
 
 
 @register("ik-planar-3r", "Analytic IK of a planar 3R arm", "inverse kinematics", {})
@@ -156,7 +156,7 @@ def ik_planar_3r(rng):
                  f"$\\phi = \\theta_1 + \\theta_2 + \\theta_3 = {degrees(phi)}$.")
     steps = planar_3r_steps(l, x, y, phi)
     return Draft({"link_lengths": list(l), "target": [x, y, phi]}, statement, _count_and_set(sols, 3, ik_check(rb, T)), steps,
-                 Figure(rb.to_dict()))
+                 Figure(rb))
 
 
 @register("ik-spherical-wrist", "All IK solutions of a 6R arm with a spherical wrist", "inverse kinematics",
@@ -205,7 +205,7 @@ def ik_spherical_wrist(rng, robot, convention):
                  f"Find all joint vectors $q$ with ${{}}^0T_6(q) = {tex(T_shown, GIVEN_DIGITS)}$ (radians), by kinematic decoupling: "
                  f"the wrist centre fixes $q_1, q_2, q_3$, then ${{}}^3R_6 = ({{}}^0R_3)^T R$ gives two wrist solutions each.")
     steps = spherical_wrist_steps(rb.chain, T, sols)
-    return Draft(dh_given(rb) | {"T_sd": T_shown}, statement, _count_and_set(sols, 6, ik_check(rb, T)), steps, Figure(rb.to_dict()))
+    return Draft(dh_given(rb) | {"T_sd": T_shown}, statement, _count_and_set(sols, 6, ik_check(rb, T)), steps, Figure(rb))
 
 
 @register("workspace-planar", "Reachable and dexterous workspace of planar arms", "inverse kinematics",
@@ -258,4 +258,4 @@ def workspace_planar(rng, robot):
                       r"and $r - l_3 \ge |l_1 - l_2|$",
                       r"d_{max} = l_1 + l_2 - l_3 = %s,\ d_{min} = |l_1 - l_2| + l_3 = %s" % (num(d_max), num(d_min)), np.array([d_max, d_min]))]
     given = {"link_lengths": list(l) if robot == "planar-2r" else [l1, l2, l3]} | ({"r": r} if robot == "planar-2r" else {})
-    return Draft(given, statement, parts, steps, Figure(rb.to_dict()))
+    return Draft(given, statement, parts, steps, Figure(rb))

@@ -46,7 +46,7 @@ def jacobian_space(rng, robot, joints, n):
     statement = f"{_given(rb, theta)}\n\nFind the space Jacobian $J_s(\\theta)$ ($6\\times{rb.n}$, rows $[\\omega; v]$).\n\n{CONVENTION_NOTE}"
     p = part("J_s", "$J_s(\\theta)$", Kind.JACOBIAN, J_s, jacobian_mistakes(J_s, J_b, J_g))
     return Draft(robot_given(rb) | {"theta": theta}, statement, [p], rs.jacobian_space_steps(rb.screws_space(), theta),
-                 Figure(rb.to_dict()))
+                 Figure(rb))
 
 
 @register("jacobian-body", "Body Jacobian", "Jacobians", JACOBIAN_OPTIONS)
@@ -57,7 +57,7 @@ def jacobian_body(rng, robot, joints, n):
                  f"either from the body screws or as $[\\mathrm{{Ad}}_{{T_{{bs}}}}] J_s$.\n\n{CONVENTION_NOTE}")
     p = part("J_b", "$J_b(\\theta)$", Kind.JACOBIAN, J_b, jacobian_mistakes(J_b, J_s, J_g))
     return Draft(robot_given(rb, screws=("S", "B")) | {"theta": theta}, statement, [p],
-                 rs.jacobian_body_steps(rb.screws_body(), theta), Figure(rb.to_dict()))
+                 rs.jacobian_body_steps(rb.screws_body(), theta), Figure(rb))
 
 
 @register("twist-from-rates", "Twists from joint rates", "Jacobians", JACOBIAN_OPTIONS)
@@ -77,4 +77,4 @@ def twist_from_rates(rng, robot, joints, n):
         Step("Body Jacobian", r"J_b = [\mathrm{Ad}_{T_{bs}}] J_s = %s" % tex(J_b)),
         Step("Body twist", r"\mathcal V_b = J_b\dot\theta = %s" % tex(V_b))]
     return Draft(robot_given(rb, screws=("S", "B")) | {"theta": theta, "theta_dot": theta_dot}, statement, parts, steps,
-                 Figure(rb.to_dict()))
+                 Figure(rb))

@@ -36,7 +36,7 @@ def poe_home(rng, robot, joints, n):
     mistakes += [m for m in matrix_mistakes(M, transform=True) if m.code == "inverse"]
     steps = [Step("Columns of R: the axes of {b} in {s}", r"R = %s" % tex(R)), Step("Home pose", r"M = %s" % tex(M))]
     return Draft({"p": p}, statement, [part("M", "$M$, a 4×4 transform", Kind.TRANSFORM, M, mistakes)],
-                 steps, Figure(rb.to_dict()))
+                 steps, Figure(rb))
 
 
 @register("poe-screws", "Space and body screw axes of a robot", "product of exponentials", ROBOT_OPTIONS)
@@ -53,7 +53,7 @@ def poe_screws(rng, robot, joints, n):
     ]
     steps = [s for i in range(rb.n) for s in rs.screw_steps(S[:, i], i + 1, point=rb.joints[i].point)]
     steps.append(Step("Body screws", r"\mathcal B = [\mathrm{Ad}_{M^{-1}}] S = %s" % tex(B)))
-    return Draft(robot_given(rb, screws=()), statement, parts, steps, Figure(rb.to_dict()))
+    return Draft(robot_given(rb, screws=()), statement, parts, steps, Figure(rb))
 
 
 @register("poe-fk", "Forward kinematics by the product of exponentials", "product of exponentials",
@@ -81,4 +81,4 @@ def poe_fk(rng, robot, joints, n, form):
                  f"(radians for revolute joints).\n\n{CONVENTION_NOTE}")
     data = robot_given(rb, screws=("S",) if form == "space" else ("B",)) | {"theta": theta}
     return Draft(data, statement, [part("T_sb", "$T_{sb}(\\theta)$, a 4×4 transform", Kind.TRANSFORM, T, mistakes)],
-                 steps, Figure(rb.to_dict()))
+                 steps, Figure(rb))

@@ -47,7 +47,7 @@ def static_torques(rng, robot):
         steps = [Step(f"Link {i + 1}: force and moment in frame {i + 1}", r"{}^{%d}f = %s,\ {}^{%d}n = %s" % (i + 1, tex(r.f[i]), i + 1, tex(r.n[i]))) for i in range(2)]
         steps.append(Step("Torques about each joint axis", r"\tau = {}^3J^T\,{}^3F = %s" % tex(tau)))
         given = {"link_lengths": list(l), "theta": q, "F_tip": f}
-        figure = Figure(rb.to_dict(), tuple(q), tuple(F_tip[:3]), "tip")
+        figure = Figure(rb, tuple(q), tuple(F_tip[:3]), "tip")
     else:
         rb = hand_robot(rng, None, 3)
         q = nice_theta(rng, rb)
@@ -64,7 +64,7 @@ def static_torques(rng, robot):
                      f"wrench $\\mathcal F_s = {tex(F_s)}$ (in {{s}}, ordered $[m; f]$). Find the joint torques/forces $\\tau = J_s^T \\mathcal F_s$.\n\n{CONVENTION_NOTE}")
         steps = rs.jacobian_space_steps(S, q) + [Step("Torques", r"\tau = J_s^T \mathcal F_s = %s" % tex(tau))]
         given = robot_given(rb) | {"theta": q, "F_s": F_s}
-        figure = Figure(rb.to_dict())
+        figure = Figure(rb)
     return Draft(given, statement, [part("tau", "$\\tau$", Kind.VECTOR, tau, mistakes)], steps, figure)
 
 
@@ -94,4 +94,4 @@ def velocity_propagation(rng, robot):
     steps.append(Step("In the base frame", r"{}^0v_{%d} = {}^0_{%d}R\,{}^{%d}v_{%d} = %s" % (t, t, t, t, tex(v_base))))
     parts = [part("v_tip", f"(a) ${{}}^{t}v_{t}$", Kind.VECTOR, v_tip, [Mistake("space-body-swapped", v_base.reshape(-1, 1), "This is the tip velocity in the base frame; (a) asks for it in the tip frame.")]),
              part("v_base", f"(b) ${{}}^0v_{t}$", Kind.VECTOR, v_base, [Mistake("space-body-swapped", v_tip.reshape(-1, 1), "This is the tip velocity in the tip frame; (b) asks for it in the base frame.")])]
-    return Draft(dh_given(rb) | {"theta": q, "theta_dot": qd}, statement, parts, steps, Figure(rb.to_dict(), tuple(q)))
+    return Draft(dh_given(rb) | {"theta": q, "theta_dot": qd}, statement, parts, steps, Figure(rb, tuple(q)))

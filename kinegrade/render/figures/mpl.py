@@ -1,6 +1,6 @@
-"""The matplotlib back end of :mod:`kinegrade.problems.figures`: PNG (notebooks, problem sets) and PDF (exams).
+"""The matplotlib back end of the figures: PNG (notebooks, problem sets) and PDF (exams).
 
-It paints a :class:`~kinegrade.problems.figures.Scene` in its canvas pixels, so the
+It paints a :class:`~kinegrade.problems.figures.scene.Scene` in its canvas pixels, so the
 picture is the one the SVG back end draws. Output bytes are reproducible (no dates,
 no producer strings).
 """
@@ -11,7 +11,7 @@ import io
 import os
 import threading
 
-from . import KEY_LINE, KEY_SIZE, TITLE_SIZE, Arrow, Line, Marker, Scene, scene
+from ...problems.figures.scene import KEY_LINE, KEY_SIZE, TITLE_SIZE, Arrow, Line, Marker, Scene, scene
 
 PT = 0.72  # points per canvas pixel (the figure is drawn at 100 pixels per inch)
 
@@ -27,7 +27,7 @@ def render(figure_or_scene, fmt="png") -> bytes:
     --------
     >>> from kinegrade.problems.model import Figure
     >>> from kinegrade.problems.robots import lecture_rrp
-    >>> render(Figure(lecture_rrp().to_dict()), "png")[:4]
+    >>> render(Figure(lecture_rrp()), "png")[:4]
     b'\\x89PNG'
     """
     import matplotlib
@@ -56,7 +56,7 @@ def render_pages(figures_or_scenes) -> bytes:
     --------
     >>> from kinegrade.problems.model import Figure
     >>> from kinegrade.problems.robots import lecture_rrp, lecture_prpr
-    >>> pdf = render_pages([Figure(lecture_rrp().to_dict()), Figure(lecture_prpr().to_dict())])
+    >>> pdf = render_pages([Figure(lecture_rrp()), Figure(lecture_prpr())])
     >>> pdf[:5]
     b'%PDF-'
     """

@@ -1,0 +1,148 @@
+"""A problem laid out once for every output: the format-neutral sheet each writer puts into its own format.
+
+:func:`problem_sheet` decides, for one problem of a document, everything that is not format:
+its number, title and points as printed, its statement and figure, and per part its tag
+(``(a)``), its symbol (``J_{s}``), its prompt with and without the tag, its points as printed,
+its numbered choices, what to give in words (``a 6×4 matrix``) and how to type it online, and
+the answer only when the sheet is built from a key view. Exams, keys, problem sets, handouts,
+workbooks, the PrairieLearn panel and Moodle questions walk these sheets; only the text of
+the dialect (statement, prompt) is rendered by each writer (:mod:`.html`, :mod:`.latex`,
+:mod:`.markdown`).
+
+numpy only (the PrairieLearn runtime ships this module).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from ..problems.instance import KeyView, StudentView
+from ..problems.model import Figure, Part
+from .answers import shape_help, shape_words, symbol
+
+#: The conventions, stated once in a document (a cover, a header), in the dialect.
+CONVENTIONS = r"Twists and screws are $[\omega; v]$ (angular part first); vectors are columns; angles in radians unless stated."
+
+_LETTER = re.compile(r"^\(([a-z])\)\s*")
+
+
+def points_text(x: float) -> str:
+    """Points as printed everywhere: whole numbers bare, else the printable amount (halves, tenths).
+
+    Examples
+    --------
+    >>> points_text(5), points_text(2.5), points_text(0.3), points_text(10 / 3)
+    ('5', '2.5', '0.3', '3.33')
+    """
+    return f"{round(float(x), 2):g}"
+
+
+@dataclass(frozen=True)
+class PartSheet:
+    """One part as every output shows it.
+
+    Attributes
+    ----------
+    name : str
+        The part's name, which graders key on (``J_s``).
+    letter : str
+        Its letter: the prompt's own "(b)", else its place (``"b"``).
+    lettered : bool
+        Whether the prompt starts with its letter.
+    tag : str
+        ``"(b)"`` in a problem of several parts, ``""`` in a one-part problem.
+    symbol : str
+        The answer's math symbol (LaTeX).
+    prompt : str
+        The prompt as written (dialect), letter included; ``body`` is the prompt without it.
+    slot : Slot
+        Kind, shape, points, tolerance and choices, as the student view has them.
+    answer : Part or None
+        The key, only on a sheet built from a key view.
+    """
+
+    name: str
+    letter: str
+    lettered: bool
+    tag: str
+    symbol: str
+    prompt: str
+    body: str
+    slot: object
+    answer: Part | None = None
+
+    @property
+    def points(self) -> str:
+        return points_text(self.slot.points)
+
+    @property
+    def choices(self) -> tuple:
+        return self.slot.choices
+
+    @property
+    def shape_words(self) -> str:
+        """What to give, in words (notebooks, paper)."""
+        return shape_words(self.slot)
+
+    @property
+    def typing_help(self) -> str:
+        """How to type it into an online box, with the tolerance it is graded to."""
+        return shape_help(self.slot)
+
+
+@dataclass(frozen=True)
+class ProblemSheet:
+    """One problem as every output shows it: numbered from 1, its parts in order."""
+
+    number: int
+    title: str
+    statement: str
+    given: dict
+    figure: Figure | None
+    parts: tuple
+    points_value: float
+    type: str
+    steps: tuple = ()
+    seed: int | None = None
+    keyed: bool = False  # built from a key view: parts carry their answers, and the steps are the worked solution
+
+    @property
+    def points(self) -> str:
+        return points_text(self.points_value)
+
+    def label(self, part: PartSheet) -> str:
+        """A part's printed label: ``"3(b)"``, or ``"3"`` in a one-part problem."""
+        return f"{self.number}{part.tag}"
+
+    @property
+    def figure_alt(self) -> str:
+        """What the figure shows, in words (for screen readers and broken images)."""
+        return f"Figure: {self.figure.robot.name}" if self.figure is not None else ""
+
+
+def problem_sheet(view, number: int, title: str | None = None) -> ProblemSheet:
+    """The sheet of one problem from a :class:`StudentView` (no answers) or a :class:`KeyView` (answers and steps).
+
+    Examples
+    --------
+    >>> from kinegrade.problems import generate
+    >>> sheet = problem_sheet(generate("workspace-planar", 1).with_points(5).student_view(), 2)
+    >>> [(sheet.label(p), p.points, p.answer) for p in sheet.parts]
+    [('2(a)', '2', None), ('2(b)', '1.5', None), ('2(c)', '1.5', None)]
+    """
+    key = view if isinstance(view, KeyView) else None
+    if key is None and not isinstance(view, StudentView):
+        raise TypeError(f"view: expected a StudentView or a KeyView; got {type(view).__name__}")
+    student = key.student if key is not None else view
+    parts = []
+    several = len(student.slots) > 1
+    for k, slot in enumerate(student.slots):
+        m = _LETTER.match(slot.prompt)
+        letter = m.group(1) if m else "abcdefghijklmnopqrstuvwxyz"[k]
+        parts.append(PartSheet(slot.name, letter, m is not None, f"({letter})" if several else "", symbol(slot.name),
+                               slot.prompt, _LETTER.sub("", slot.prompt, count=1), slot,
+                               key.part(slot.name) if key is not None else None))
+    return ProblemSheet(number, title if title is not None else student.title, student.statement, dict(student.given),
+                        student.figure, tuple(parts), student.points, student.type,
+                        key.steps if key is not None else (), key.seed if key is not None else None, key is not None)

@@ -1,0 +1,129 @@
+"""The one Jupyter workbook builder: problem sheets as notebook cells (nbformat 4, as plain dicts).
+
+``notebooks assign`` (a workbook per student, and its worked solution) and the PrairieLearn
+workspace (a workbook per variant) both lay their problems out here:
+
+- an introduction (Markdown) and one imports cell;
+- per problem: its heading, statement and figure (embedded as an attachment, or a pointer to
+  the page that shows it), a cell tagged ``parameters`` with the given data, then per part its
+  prompt and an answer cell ``p1_J_s = None  # your answer: a 6×4 matrix`` (the key's values in a
+  solution) marked with the problem, part and variable it answers;
+- in a solution, the worked steps; for an online form, a last cell that prints what to type
+  into each box.
+
+Cells carry stable ids (``cell-<k>``), so the same sheets give the same bytes. numpy only (the
+PrairieLearn runtime ships this module): callers validate with nbformat where they have it.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+
+from .answers import parameter_code, python_literal
+from .markdown import inline_markdown, markdown_text, steps_markdown
+
+IMPORTS = "import numpy as np\nfrom scipy.linalg import expm, logm\nfrom ikin_api import IKinBody, IKinSpace"
+KERNELSPEC = {"name": "python3", "display_name": "Python 3", "language": "python"}
+
+PRINT_HELPER = '''def what_to_type(x):
+    """What to type into the question's box for the answer x: a column for a vector, rows for a matrix."""
+    if x is None:
+        return "(not answered yet)"
+    a = np.asarray(x, dtype=float)
+    if a.ndim == 0 or a.size == 1:
+        return repr(float(a.ravel()[0]))
+    if a.ndim == 1:
+        a = a.reshape(-1, 1)
+    return str(a.tolist())
+
+'''
+
+
+def variable(problem: int, part: str) -> str:
+    """The workbook variable of a part of problem ``problem`` (0-based): ``p1_J_s``, ``p2_theta``.
+
+    Examples
+    --------
+    >>> variable(0, "J_s"), variable(2, "V_b'")
+    ('p1_J_s', 'p3_V_b_')
+    """
+    return f"p{problem + 1}_{re.sub(r'[^0-9A-Za-z_]', '_', part)}"
+
+
+def _markdown(source: str, attachments=None) -> dict:
+    cell = {"cell_type": "markdown", "metadata": {}, "source": source}
+    if attachments:
+        cell["attachments"] = attachments
+    return cell
+
+
+def _code(source: str, metadata=None) -> dict:
+    return {"cell_type": "code", "metadata": metadata or {}, "execution_count": None, "source": source, "outputs": []}
+
+
+def _choices(part) -> str:
+    return "\n\n" + "\n".join(f"{c.number}. {inline_markdown(c.text)}" for c in part.choices) if part.choices else ""
+
+
+def _label(part) -> str:
+    return (f"({part.letter})" if part.lettered else part.name.replace("_", " ")) + ":"
+
+
+def _answer_source(var: str, part) -> str:
+    if part.answer is None:
+        return f"{var} = None  # your answer: {part.shape_words}"
+    value = part.answer.answer if not part.answer.kind.is_number else float(part.answer.answer[0, 0])
+    return f"{var} = {python_literal(value)}"
+
+
+def workbook(sheets, *, intro: str, metadata=None, figure_png=None, figure_note: str = "", what_to_type: bool = False) -> dict:
+    """A workbook (an nbformat 4 notebook, as a dict) of ``sheets``, problem sheets numbered from 1.
+
+    Parameters
+    ----------
+    sheets : list of ProblemSheet
+        From student views (answer cells to fill), or from key views (the solution: answers and steps).
+    intro : str
+        The first cell (Markdown).
+    metadata : dict, optional
+        Notebook metadata besides the kernel spec (the assignment, the student, a fingerprint).
+    figure_png : callable, optional
+        A figure → its PNG as base64, embedded in the problem's cell; without it ``figure_note``
+        says where the figure is.
+    what_to_type : bool
+        End with a cell that prints what to type into each box of an online form.
+
+    Examples
+    --------
+    >>> from kinegrade.problems import generate
+    >>> from kinegrade.render.sheet import problem_sheet
+    >>> nb = workbook([problem_sheet(generate("poe-fk", 1).student_view(), 1)], intro="# FK")
+    >>> [c["cell_type"] for c in nb["cells"]][:4], nb["cells"][3]["metadata"]
+    (['markdown', 'code', 'markdown', 'code'], {'tags': ['parameters']})
+    """
+    cells = [_markdown(intro.strip()), _code(IMPORTS)]
+    for sheet in sheets:
+        k = sheet.number - 1
+        head = f"## Problem {sheet.number}: {sheet.title} ({sheet.points} points)\n\n{markdown_text(sheet.statement)}"
+        attachments = None
+        if sheet.figure is not None and figure_png is not None:
+            attachments = {"figure.png": {"image/png": figure_png(sheet.figure)}}
+            head += "\n\n![figure](attachment:figure.png)"
+        elif sheet.figure is not None and figure_note:
+            head += f"\n\n{figure_note}"
+        cells += [_markdown(head, attachments), _code(parameter_code(k, sheet.given), {"tags": ["parameters"]})]
+        for part in sheet.parts:
+            var = variable(k, part.name)
+            cells.append(_markdown(f"**`{var}`** ({part.points} pt): {inline_markdown(part.prompt)}{_choices(part)}"))
+            cells.append(_code(_answer_source(var, part), {"kinegrade": {"problem": k, "part": part.name, "variable": var}}))
+        if sheet.keyed:
+            cells.append(_markdown(f"### Worked solution\n\n{steps_markdown(sheet.steps)}"))
+    if what_to_type:
+        prints = "".join(f"print({json.dumps(_label(p))}, what_to_type({variable(s.number - 1, p.name)}))\n"
+                         for s in sheets for p in s.parts)
+        cells += [_markdown("What to type into each box of the question:"), _code(PRINT_HELPER + prints.rstrip("\n"))]
+    for k, cell in enumerate(cells):
+        cell["id"] = f"cell-{k}"
+    return {"nbformat": 4, "nbformat_minor": 5, "metadata": dict(metadata or {}) | {"kernelspec": dict(KERNELSPEC)},
+            "cells": cells}
