@@ -15,7 +15,6 @@ import base64
 import hashlib
 import json
 import os
-import re
 import sys
 from dataclasses import replace
 from functools import lru_cache
