@@ -8,10 +8,11 @@
 """
 
 from .analytics import summarize
+from .answers import grade_answers
 from .compare import entries_ok
 from .grading import Key, grade, grade_instance, prepare
 from .parse import FormatError, Parsed, evaluate, parse_matrix
 from .results import NO_ANSWER, Grade, InstanceGrade
 
-__all__ = ["grade", "grade_instance", "prepare", "Grade", "InstanceGrade", "Key", "NO_ANSWER", "summarize",
+__all__ = ["grade", "grade_instance", "grade_answers", "prepare", "Grade", "InstanceGrade", "Key", "NO_ANSWER", "summarize",
            "parse_matrix", "evaluate", "FormatError", "Parsed", "entries_ok"]

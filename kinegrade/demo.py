@@ -47,3 +47,17 @@ def write_demo(out, progress=False) -> dict:
             "exam": f"{exam['out']} (2 versions; {'PDFs built' if exam['pdf'] else exam['message']})",
             "handouts": f"{handouts['out']} (the sample variant, no answers; {'PDF built' if handouts['pdf'] else handouts['message']})",
             "keys": out / "keys" / "index.html"}
+
+
+def register(commands) -> None:
+    """``kinegrade demo [OUT]``."""
+    p = commands.add("demo", "write a complete sample course", _command)
+    p.add_argument("out", nargs="?", default="kinegrade-demo", metavar="OUT")
+
+
+def _command(args):
+    from .cli import progress_wanted
+
+    for name, path in write_demo(Path(args.out), progress=progress_wanted()).items():
+        print(f"{name}: {path}")
+    return 0

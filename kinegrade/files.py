@@ -31,6 +31,23 @@ def atomic_write(path, data, mode: int = 0o644) -> None:
         raise
 
 
+def csv_text(rows, columns=None) -> str:
+    """Rows (dicts) as CSV text with a header: ``columns``, or the first row's keys.
+
+    Examples
+    --------
+    >>> csv_text([{"part": "J_s", "score": 1.0}]).splitlines()
+    ['part,score', 'J_s,1.0']
+    """
+    import io
+
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(columns or (rows[0] if rows else [])))
+    writer.writeheader()
+    writer.writerows(rows)
+    return buf.getvalue()
+
+
 def read_json(name: str, path):
     """JSON from ``path``; a missing or broken file is a ValueError naming the argument."""
     try:

@@ -220,3 +220,93 @@ def solve(robot: Robot, theta=None, theta_dot=None, T_target=None, theta0=None, 
         if item in what:
             WHAT[item](work)
     return Report(robot, work.answers, work.steps, tuple(work.notes), tuple(work.failures))
+
+
+# --- the command ---------------------------------------------------------------------------
+
+def register(commands) -> None:
+    """``kinegrade solve ROBOT.json``: answers and worked steps for an instructor's own robot."""
+    p = commands.add("solve", "answers and worked steps for your own robot (JSON)", _command)
+    p.add_argument("robot", metavar="ROBOT.json")
+    p.add_argument("--theta", help="joint values, comma-separated (radians unless --degrees); needed for all but "
+                                   "screws and ik")
+    p.add_argument("--theta-dot", help="joint rates, comma-separated")
+    p.add_argument("--theta0", help="initial guess for --what ik")
+    p.add_argument("--target", metavar="T.json", help="desired pose T_sd (a 4×4 JSON list) for ik")
+    p.add_argument("--what", help=f"comma-separated subset of: {', '.join(WHAT)}")
+    p.add_argument("--degrees", action="store_true",
+                   help="revolute joints' --theta/--theta-dot/--theta0 values are degrees (prismatic ones stay lengths)")
+    p.add_argument("--rows", metavar="ROWS", help="Jacobian rows for --what manipulability, e.g. wz,vx,vy "
+                                                   "(default: the rows the arm moves in)")
+    p.add_argument("--steps", action="store_true", help="print the worked steps")
+    p.add_argument("--json", action="store_true", help="print JSON instead of text")
+
+
+def _numbers(name, text):
+    try:
+        return np.array([float(x) for x in text.replace(";", ",").split(",") if x.strip()])
+    except ValueError:
+        raise ValueError(f"{name}: expected comma-separated numbers such as 0.5,0.25,0.75; got {text!r}") from None
+
+
+def _matrix_file(name, path):
+    from .files import read_json
+
+    data = read_json(name, path)
+    if isinstance(data, dict):
+        data = data.get("T_sd", data.get("T"))
+    return np.asarray(data, dtype=float)
+
+
+def _joint_values(name, text, robot, degrees):
+    """Joint values from the command line; with --degrees, revolute joints' values are degrees (prismatic stay lengths)."""
+    values = _numbers(name, text)
+    if degrees and len(values) == robot.n:
+        revolute = np.array([t == "R" for t in robot.joint_types])
+        values = np.where(revolute, np.radians(values), values)
+    return values
+
+
+def _print_steps(steps):
+    from .render.answers import typed
+
+    for s in steps:
+        shown = typed(np.atleast_2d(s.value), 8) if isinstance(s.value, np.ndarray) else ""
+        print(f"  - {s.title}: {shown}")
+
+
+def _command(args):
+    import sys
+
+    from .render.answers import typed
+
+    robot = load_robot(args.robot)
+    values = {name: _joint_values(f"--{name.replace('_', '-')}", getattr(args, name), robot, args.degrees)
+              if getattr(args, name) else None for name in ("theta", "theta_dot", "theta0")}
+    target = _matrix_file("--target", args.target) if args.target else None
+    what = [w.strip() for w in args.what.split(",") if w.strip()] if args.what else None
+    rows = [r.strip() for r in args.rows.split(",") if r.strip()] if args.rows else None
+    report = solve(robot, values["theta"], values["theta_dot"], target, values["theta0"], what, rows)
+    if args.json:
+        out = {"robot": report.robot.name, "answers": {k: v.tolist() for k, v in report.answers.items()},
+               "notes": list(report.notes)}
+        if args.steps:
+            out["steps"] = {k: [{"title": s.title, "latex": s.latex} for s in v] for k, v in report.steps.items()}
+        out["failures"] = list(report.failures)
+        print(json.dumps(out, indent=2))
+        return 1 if report.failures else 0
+    print(f"# {report.robot.name} ({report.robot.joint_types})")
+    for name, value in report.answers.items():
+        print(f"{name} = {typed(value, 8)}")
+        if args.steps and name in report.steps:
+            _print_steps(report.steps[name])
+    if args.steps:
+        for name, steps in report.steps.items():
+            if name not in report.answers:
+                print(f"\n## {name}")
+                _print_steps(steps)
+    for note in report.notes:
+        print(f"note: {note}")
+    for failure in report.failures:
+        print(f"kinegrade solve: {failure}", file=sys.stderr)
+    return 1 if report.failures else 0

@@ -202,6 +202,11 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
     bad = [x for x in lms if x not in LMS]
     if bad:
         raise ValueError(f"--lms: expected one of {', '.join(LMS)}; got {bad[0]!r}")
+    for name, value in (("timeout", timeout), ("cell-timeout", cell_timeout)):
+        if not value > 0:
+            raise ValueError(f"--{name}: expected a positive number of seconds; got {value}")
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
+        raise ValueError(f"--jobs: expected a positive integer; got {jobs}")
     key = load_key(key_dir)
     digest = key_digest(key_dir)
     ikin = (Path(key_dir) / "ikin_api.py").read_bytes()

@@ -46,7 +46,7 @@ RUNTIME = (
     "problems/catalogue/__init__.py", "problems/catalogue/screws.py", "problems/catalogue/poe.py",
     "problems/catalogue/jacobians.py", "problems/catalogue/dh.py", "problems/catalogue/velocity.py",
     "problems/catalogue/statics.py", "problems/catalogue/ik.py",
-    "grader/__init__.py", "grader/analytics.py", "grader/compare.py", "grader/grading.py", "grader/ik.py",
+    "grader/__init__.py", "grader/analytics.py", "grader/answers.py", "grader/compare.py", "grader/grading.py", "grader/ik.py",
     "grader/parse.py", "grader/results.py",
     "render/__init__.py", "render/html.py", "render/answers.py", "render/markdown.py", "render/sheet.py",
     "render/workbook.py", "render/figures/__init__.py", "render/figures/svg.py",
