@@ -22,9 +22,8 @@ import time
 from pathlib import Path
 
 from kinegrade.notebooks import kernel as kernel_module
-from kinegrade.notebooks.cgroups import cgroups_available
-from kinegrade.notebooks.kernel import Kernel
-from kinegrade.notebooks.sandbox import Limits, detect_sandbox
+from kinegrade.notebooks.sandbox import Kernel, KernelSpec, Limits, detect_sandbox
+from kinegrade.notebooks.sandbox.cgroups import cgroups_available
 
 HONEST = "s = 0\nfor i in range(6_000_000):\n    s += i * i\n"
 
@@ -37,14 +36,14 @@ def spin(n, seconds):
 
 
 def honest_seconds(kind, limits, neighbour=None):
-    with Kernel(kind, limits) as honest:
+    with Kernel(KernelSpec.of(kind, limits)) as honest:
         honest.execute("x = 1")
         thread = None
         if neighbour is not None:
             box = {}
 
             def run():
-                with Kernel(kind, limits) as k:
+                with Kernel(KernelSpec.of(kind, limits)) as k:
                     box["ready"] = True
                     k.execute(neighbour, collect=False)
 

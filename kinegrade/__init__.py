@@ -12,7 +12,9 @@ from pathlib import Path as _Path
 
 __version__ = "0.2.0"
 
+from ._layout import FLOORS as _FLOORS
+
 _here = _Path(__file__).resolve().parent
-if not (_here / "reference").is_dir() and (_here.parent / "pyproject.toml").is_file() \
-        and (_here.parent / "reference" / "__init__.py").is_file():
+if not (_here / _FLOORS[0]).is_dir() and (_here.parent / "pyproject.toml").is_file() \
+        and all((_here.parent / floor / "__init__.py").is_file() for floor in _FLOORS):
     __path__.append(str(_here.parent))  # noqa: F821  (a package's __path__)

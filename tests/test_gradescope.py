@@ -43,7 +43,7 @@ def test_the_zip_has_gradescopes_layout_and_the_same_bytes_each_time(course):
         config = json.loads(z.read("config.json"))
     assert {"setup.sh", "run_autograder", "requirements.txt", "config.json", "key/key.json", "key/ikin_api.py"} <= names
     assert modes["setup.sh"] == modes["run_autograder"] == 0o755
-    assert "vendor/kinegrade/notebooks/gradescope.py" in names and "vendor/kinegrade/reference/se3.py" in names
+    assert "vendor/kinegrade/notebooks/gradescope/runner.py" in names and "vendor/kinegrade/templates/gradescope/setup.sh" in names and "vendor/kinegrade/reference/se3.py" in names
     assert "vendor/kinegrade/templates/notebooks/ikin_api.py" in names
     assert not any("__pycache__" in n or n.endswith(".pyc") for n in names)
     assert "bubblewrap" in setup and "/autograder/source/requirements.txt" in setup

@@ -177,7 +177,7 @@ def test_no_user_namespace_no_unbounded_scratch_and_a_cgroup_per_kernel(batch):
     text = page_text((batch["out"] / "feedback" / "quota.html").read_text())
     written = int(re.search(r"WROTE_MB (\d+)", text).group(1))
     assert written <= 256 + 256 + 64, written  # home, /tmp and /dev/shm quotas (it tried 1200 MB)
-    from kinegrade.notebooks.cgroups import cgroups_available
+    from kinegrade.notebooks.sandbox.cgroups import cgroups_available
 
     if cgroups_available():
         groups = re.search(r"CGROUP (.*)", text).group(1)
@@ -448,10 +448,12 @@ def test_oversized_kernel_messages_are_dropped_before_the_parent_parses_them(tmp
     paths = assign(spec, ["flood"], tmp_path / "a", execute_solutions=False)
     nb = A._after_first_answer(nbformat.read(paths["solutions"] / "flood.ipynb", 4), A.FLOOD)
     nbformat.write(nb, tmp_path / "flood.ipynb")
-    driver = ("import json, resource, sys\nfrom kinegrade.notebooks import batch\nfrom kinegrade.notebooks.sandbox import Limits, detect_sandbox\n"
+    driver = ("import json, resource, sys\nfrom kinegrade.notebooks import batch\n"
+              "from kinegrade.notebooks.sandbox import KernelSpec, Limits, detect_sandbox\n"
               "key = json.load(open(sys.argv[2] + '/key.json'))\n"
-              "job = batch.Job(sys.argv[1], 'flood', key['students']['flood'], Limits(cell_timeout=20, total_timeout=90), detect_sandbox(),"
-              " {'ikin_api.py': open(sys.argv[2] + '/ikin_api.py', 'rb').read()}, 'k')\n"
+              "spec = KernelSpec.of(detect_sandbox(), Limits(cell_timeout=20, total_timeout=90),"
+              " {'ikin_api.py': open(sys.argv[2] + '/ikin_api.py', 'rb').read()})\n"
+              "job = batch.Job(sys.argv[1], 'flood', key['students']['flood'], batch.GradingConfig(spec, 'k'))\n"
               "row, _, _ = batch.grade_submission(job)\n"
               "print(json.dumps({'total': row.total, 'notes': row.notes, 'rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024}))")
     r = subprocess.run([sys.executable, "-c", driver, str(tmp_path / "flood.ipynb"), str(paths["key"])],

@@ -296,13 +296,12 @@ def test_trusted_run_is_one_request_with_each_cells_outputs_and_no_leftovers():
     from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
     from kinegrade.notebooks.assign import _execute_trusted
-    from kinegrade.notebooks.kernel import Kernel
-    from kinegrade.notebooks.sandbox import Limits
+    from kinegrade.notebooks.sandbox import Kernel, KernelSpec, Limits
 
     def notebook(*sources):
         return new_notebook(cells=[new_markdown_cell("text")] + [new_code_cell(s) for s in sources])
 
-    with Kernel("local", Limits(cell_timeout=60, total_timeout=300), {}) as kernel:
+    with Kernel(KernelSpec.of("local", Limits(cell_timeout=60, total_timeout=300))) as kernel:
         requests = []
         execute = kernel.execute
         kernel.execute = lambda code, **kw: requests.append(code) or execute(code, **kw)

@@ -6,10 +6,9 @@ import os
 
 import pytest
 
-from kinegrade.notebooks import kernel as kernel_module
-from kinegrade.notebooks.kernel import Kernel, start_spare, take_kernel
-from kinegrade.notebooks.sandbox import Limits, detect_sandbox, kernel_env
-from kinegrade.notebooks.uids import BASE_UID, UID_COUNT
+from kinegrade.notebooks.sandbox.spare import SPARE
+from kinegrade.notebooks.sandbox import Kernel, KernelSpec, Limits, detect_sandbox, kernel_env, start_spare, take_kernel
+from kinegrade.notebooks.sandbox.uids import BASE_UID, UID_COUNT
 
 pytestmark = pytest.mark.xdist_group("sandbox")
 
@@ -60,10 +59,10 @@ def _probe(kernel) -> dict:
 
 
 def test_a_forked_kernel_has_every_property_of_one_started_from_scratch():
-    with Kernel("bwrap", LIMITS, {"ikin_api.py": b"X = 1\n"}) as classic:
+    with Kernel(KernelSpec.of("bwrap", LIMITS, {"ikin_api.py": b"X = 1\n"})) as classic:
         assert classic.holder is None
         old = _probe(classic)
-    with Kernel("bwrap", LIMITS, {"ikin_api.py": b"X = 1\n"}, forked=True) as forked:
+    with Kernel(KernelSpec.of("bwrap", LIMITS, {"ikin_api.py": b"X = 1\n"}, forked=True)) as forked:
         assert forked.holder is not None, "the zygote should have started this kernel"
         new = _probe(forked)
     for p in (old, new):
@@ -79,36 +78,36 @@ def test_a_forked_kernel_has_every_property_of_one_started_from_scratch():
 
 
 def test_each_notebook_gets_a_fresh_sandbox_even_when_its_kernel_was_started_ahead():
-    first = take_kernel("bwrap", LIMITS, {}, forked=True)
+    first = take_kernel(KernelSpec.of("bwrap", LIMITS, forked=True))
     try:
-        start_spare("bwrap", LIMITS, {}, forked=True)  # the next student's, started while this one runs
+        start_spare(KernelSpec.of("bwrap", LIMITS, forked=True))  # the next student's, started while this one runs
         assert first.execute("open('/tmp/left-behind', 'w').write('x'); import os; os.makedirs('/home/student/d')").status == "ok"
         mine = _probe(first)
     finally:
-        first.__exit__(None, None, None)
-    second = take_kernel("bwrap", LIMITS, {}, forked=True)
+        first.close()
+    second = take_kernel(KernelSpec.of("bwrap", LIMITS, forked=True))
     try:
         theirs = _probe(second)
         assert second.holder is not None and theirs["uid"] != mine["uid"]
         assert "left-behind" in mine["tmp"] and "left-behind" not in theirs["tmp"]
         assert second.execute("import os; assert not os.path.exists('/home/student/d')").status == "ok"
     finally:
-        second.__exit__(None, None, None)
-        kernel_module._close_spare()
+        second.close()
+        SPARE.close()
 
 
 def test_a_forked_kernel_that_exits_or_is_killed_is_seen_dead():
-    with Kernel("bwrap", LIMITS, {}, forked=True) as k:
+    with Kernel(KernelSpec.of("bwrap", LIMITS, forked=True)) as k:
         assert k.holder is not None
         run = k.execute("import os; os._exit(3)")
         assert run.status == "dead" and k.exit_code() == 3 and not k.alive()
-    with Kernel("bwrap", LIMITS, {}, forked=True) as k:
+    with Kernel(KernelSpec.of("bwrap", LIMITS, forked=True)) as k:
         assert k.alive()
         k.kill()
         assert not k.alive() and k.exit_code() is not None
 
 
 def test_without_a_zygote_the_kernel_starts_the_old_way(monkeypatch):
-    monkeypatch.setattr("kinegrade.notebooks.zygote.zygote_for", lambda python: None)
-    with Kernel("bwrap", LIMITS, {}, forked=True) as k:
+    monkeypatch.setattr("kinegrade.notebooks.sandbox.zygote.zygote_for", lambda python: None)
+    with Kernel(KernelSpec.of("bwrap", LIMITS, forked=True)) as k:
         assert k.holder is None and k.execute("x = 1").status == "ok"

@@ -221,11 +221,10 @@ def _write_chunk(spec: Spec, sids, out: Path, execute: bool, ikin: bytes, done=N
     """
     from contextlib import nullcontext
 
-    from .kernel import Kernel
-    from .sandbox import Limits
+    from .sandbox import Kernel, KernelSpec, Limits
 
-    context = Kernel("local", Limits(cell_timeout=120, total_timeout=600 + 60 * len(sids)), {"ikin_api.py": ikin}) \
-        if execute else nullcontext()
+    context = Kernel(KernelSpec.of("local", Limits(cell_timeout=120, total_timeout=600 + 60 * len(sids)),
+                                   {"ikin_api.py": ikin})) if execute else nullcontext()
     entries = {}
     with context as kernel:
         for sid in sids:
@@ -321,9 +320,11 @@ def _execute_trusted(nb, kernel):
     displayed or failed, the notebook is run again the slow way, one request per cell after a
     full ``%reset``, so each cell gets its own outputs and a failure is reported as before.
     """
+    from .sandbox import RunStatus
+
     cells = [cell for cell in nb.cells if cell.cell_type == "code"]
     run = kernel.execute(_RUN_SOLUTION.format(cells=[cell.source for cell in cells]))
-    if run.status == "ok" and not run.outputs:
+    if run.status == RunStatus.OK and not run.outputs:
         for cell in cells:
             cell.outputs = []
         return nb
@@ -331,6 +332,6 @@ def _execute_trusted(nb, kernel):
     for cell in cells:
         run = kernel.execute(cell.source)
         cell.outputs = run.outputs
-        if run.status != "ok":
+        if run.status != RunStatus.OK:
             raise RuntimeError(f"a solution notebook failed to run ({run.status}: {run.error}); this is a bug in kinegrade")
     return nb

@@ -33,9 +33,20 @@ from .gradebook import key_points, write_gradebook
 from .lms import LMS, lms_csv
 from .results import PartResult, Status, StudentResult
 from .run import RunResult, run_notebook
-from .sandbox import WEAK, Limits, describe_sandbox, detect_sandbox, kernel_python
+from .sandbox import WEAK, KernelSpec, Limits, describe_sandbox, detect_sandbox, kernel_python
 from .submissions import Rejected, match_files, read_mapping, read_notebook
 from .untrusted import terminal_safe
+
+
+@dataclass(frozen=True)
+class GradingConfig:
+    """What every submission of a batch is graded with: the kernel to run it in, the key, the assignment's title."""
+
+    kernel: KernelSpec
+    key_digest: str
+    fingerprints: dict = field(default_factory=dict)
+    title: str = ""
+    spare: bool = False  # a process-pool batch: each worker keeps the next kernel started ahead (fresh for each student)
 
 
 @dataclass(frozen=True)
@@ -45,16 +56,8 @@ class Job:
     path: str
     student: str
     entry: dict
-    limits: Limits
-    kind: str
-    files: dict
-    key_digest: str
-    fingerprints: dict = field(default_factory=dict)
-    kernel_python: str | None = None
-    title: str = ""
+    config: GradingConfig
     note: str | None = None
-    spare: bool = False  # a process-pool batch: this worker keeps the next kernel started ahead (fresh for each student)
-    forked: bool = False  # kernels forked from the worker's pre-imported zygote into each fresh sandbox
 
 
 def load_key(key_dir) -> dict:
@@ -85,13 +88,14 @@ class NotTheirs(Exception):
 def _version_check(nb, job: Job):
     """A note (or None) on how the workbook was matched; :class:`NotTheirs` if it was made for another variant."""
     meta = nb.metadata.get("kinegrade") if isinstance(nb.metadata, dict) else None
-    expected = job.fingerprints.get(job.student)
+    fingerprints = job.config.fingerprints
+    expected = fingerprints.get(job.student)
     found = meta.get("fingerprint") if isinstance(meta, dict) else None
     if not isinstance(found, str) or expected is None:
         return "the workbook carries no version fingerprint; graded against this student's variant"
     if found == expected:
         return None
-    owner = next((s for s, f in job.fingerprints.items() if f == found), None)
+    owner = next((s for s, f in fingerprints.items() if f == found), None)
     if owner is not None:
         raise NotTheirs(Status.OTHER_STUDENT, f"this is the workbook made for {owner}, not for this student: not graded")
     raise NotTheirs(Status.OTHER_KEY, "this notebook was made for another version of the assignment (another key): not graded")
@@ -105,7 +109,8 @@ def _attempted(answers: dict, variables) -> bool:
 def grade_submission(job: Job) -> tuple:
     """Run and grade one notebook: ``(StudentResult, feedback HTML, feedback Markdown)``, whatever the notebook does."""
     started = time.monotonic()
-    base = {"student": job.student, "sandbox": job.kind, "key": job.key_digest}
+    config = job.config
+    base = {"student": job.student, "sandbox": config.kernel.sandbox, "key": config.key_digest}
     notes = [job.note] if job.note else []
     nb, top = None, 0.0
     try:
@@ -118,8 +123,7 @@ def grade_submission(job: Job) -> tuple:
             note = _version_check(nb, job)
             if note:
                 notes.append(note)
-            run = run_notebook(nb, [v for v, _, _ in variables], job.kind, job.limits, dict(job.files),
-                               kernel_python(job.kernel_python), spare=job.spare, forked=job.forked)
+            run = run_notebook(nb, [v for v, _, _ in variables], config.kernel, spare=config.spare)
             kernel = "forked" if run.forked else "started"
             notes += run.notes
             if run.failure:
@@ -146,9 +150,9 @@ def grade_submission(job: Job) -> tuple:
                                max=top, seconds=round(time.monotonic() - started, 3), **base)
     shown = nb if result.status.shows_notebook else None
     try:
-        html, md = feedback(shown, result, job.title)
+        html, md = feedback(shown, result, config.title)
     except Exception:
-        html, md = safe_feedback(result, job.title)
+        html, md = safe_feedback(result, config.title)
     return result, html, md
 
 
@@ -217,7 +221,6 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
     kind = sandbox or detect_sandbox(python)
     if kind in WEAK and not allow_weak_sandbox:
         raise ValueError(weak_sandbox_error(kind))
-    limits = Limits(cell_timeout=float(cell_timeout), total_timeout=float(timeout))
     roster = key["roster"]
     matches, strangers = match_files(submissions, roster, read_mapping(mapping, roster) if mapping else None)
     out = Path(out)
@@ -236,13 +239,14 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
         if sid not in matches and sid not in done:
             rows[sid] = StudentResult(sid, Status.MISSING, max=max_points, sandbox=kind, key=digest)
             _append(results_path, rows[sid])
-    fingerprints = key_fingerprints(key)
     jobs = jobs or os.cpu_count() or 1
     # A zygote and kernels started ahead pay for themselves from about three notebooks per worker.
     warm = len(todo) >= 3 * jobs
-    job_list = [Job(str(matches[s].path), s, key["students"][s], limits, kind, {"ikin_api.py": ikin}, digest,
-                    fingerprints, kernel_python_path, key.get("title", ""), matches[s].note, spare=warm and not scheduler,
-                    forked=warm) for s in todo]
+    limits = Limits(cell_timeout=float(cell_timeout), total_timeout=float(timeout))
+    config = GradingConfig(kernel=KernelSpec.of(kind, limits, {"ikin_api.py": ikin}, python, forked=warm), key_digest=digest,
+                           fingerprints=key_fingerprints(key), title=key.get("title", ""), spare=warm and not scheduler)
+    job_list = [Job(path=str(matches[s].path), student=s, entry=key["students"][s], config=config, note=matches[s].note)
+                for s in todo]
     with Progress("graded", len(job_list), progress and bool(job_list)) as bar:
         for job, outcome in map_unordered(grade_submission, job_list, jobs, scheduler=scheduler):
             if isinstance(outcome, Lost):  # the worker itself died (a pool or cluster failure): a row anyway

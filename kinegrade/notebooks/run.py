@@ -1,6 +1,6 @@
 """Running one untrusted notebook in a sandboxed kernel, with the answers read out after every cell.
 
-Each code cell runs through :class:`~kinegrade.notebooks.kernel.Kernel` with the cell and
+Each code cell runs through :class:`~kinegrade.notebooks.sandbox.Kernel` with the cell and
 total deadlines. After every cell a hidden checkpoint evaluates the answer variables in
 the kernel and sends them back as JSON in the reply to that request (the kernel
 protocol's ``user_expressions``), on a socket the parent owns and whose message size is
@@ -17,8 +17,7 @@ import json
 import secrets
 from dataclasses import dataclass, field
 
-from .kernel import Kernel, start_spare, take_kernel
-from .sandbox import KernelPython, Limits
+from .sandbox import Kernel, KernelSpec, RunStatus, start_spare, take_kernel
 from .untrusted import clean_text
 
 #: Answers beyond this much JSON in one checkpoint are recorded as too large.
@@ -105,15 +104,13 @@ def _answers(text):
     return value if isinstance(value, dict) else None
 
 
-def run_notebook(nb, variables, kind: str, limits: Limits, files: dict, python: KernelPython | None = None,
-                 spare: bool = False, forked: bool = False) -> RunResult:
-    """Run every code cell of ``nb`` (parsed, validated, cleaned) in a fresh sandbox; outputs go into ``nb``.
+def run_notebook(nb, variables, spec: KernelSpec, spare: bool = False) -> RunResult:
+    """Run every code cell of ``nb`` (parsed, validated, cleaned) in a fresh kernel made from ``spec``; outputs go into ``nb``.
 
     Outputs the submission carried are dropped first: a cell the kernel never reached
     shows nothing rather than what the student wrote into the file. With ``spare`` (a
     batch), the kernel is the one started ahead for this process, and the next student's
-    is started while this one runs (:func:`~.kernel.start_spare`): never the same sandbox twice.
-    With ``forked`` the kernels are forked from this process's zygote (:mod:`.zygote`).
+    is started while this one runs (:func:`~.sandbox.start_spare`): never the same sandbox twice.
     """
     result = RunResult()
     for cell in nb.cells:
@@ -121,22 +118,21 @@ def run_notebook(nb, variables, kind: str, limits: Limits, files: dict, python: 
             cell.outputs, cell.execution_count = [], None
     reader = f"_kg_{secrets.token_hex(8)}"
     checkpoint = f"{reader}({list(variables)!r})"
-    kernel = (take_kernel(kind, limits, files, python, forked) if spare
-              else Kernel(kind, limits, files, python, forked).__enter__())
+    kernel = take_kernel(spec) if spare else Kernel(spec).start()
     result.forked = kernel.holder is not None
     try:
         if spare:
-            start_spare(kind, limits, files, python, forked)  # the next student's, while this one's cells run
-        _run_cells(nb, kernel, reader, checkpoint, limits, result)
+            start_spare(spec)  # the next student's, while this one's cells run
+        _run_cells(nb, kernel, reader, checkpoint, spec.limits, result)
     finally:
-        kernel.__exit__(None, None, None)
+        kernel.close()
     return result
 
 
 def _run_cells(nb, kernel, reader, checkpoint, limits, result) -> None:
     """Every code cell in ``kernel``, with a checkpoint after each; notes, status and answers go into ``result``."""
     setup = kernel.execute(checkpoint_setup(reader), collect=False)
-    if setup.status != "ok":
+    if setup.status != RunStatus.OK:
         raise RuntimeError(f"the answer reader could not be set up ({setup.status}: {setup.error})")
     for k, cell in enumerate(nb.cells):
         if cell.cell_type != "code":
@@ -147,14 +143,14 @@ def _run_cells(nb, kernel, reader, checkpoint, limits, result) -> None:
             result.notes.append(f"output truncated (over {limits.output_bytes // 1024} KiB) from cell {k + 1}")
         if run.lost_output:
             result.notes.append(f"cell {k + 1}: output dropped (a message over {limits.message_bytes // 1024 ** 2} MiB)")
-        if run.status == "error":
+        if run.status == RunStatus.ERROR:
             result.notes.append(clean_text(f"cell {k + 1}: {run.error}", 300))
-        elif run.status == "timeout" and kernel.alive():
+        elif run.status == RunStatus.TIMEOUT and kernel.alive():
             result.notes.append(f"cell {k + 1}: stopped after {limits.cell_timeout:g} s (interrupted)")
-        elif run.status in ("timeout", "dead", "total-timeout"):
-            if run.status == "total-timeout":
+        elif run.status in (RunStatus.TIMEOUT, RunStatus.DEAD, RunStatus.TOTAL_TIMEOUT):
+            if run.status == RunStatus.TOTAL_TIMEOUT:
                 result.failure = f"total time limit ({limits.total_timeout:g} s) in cell {k + 1}"
-            elif run.status == "timeout":
+            elif run.status == RunStatus.TIMEOUT:
                 result.failure = f"cell {k + 1} ran over {limits.cell_timeout:g} s and ignored the interrupt"
             elif run.error:
                 result.failure = f"{run.error} in cell {k + 1}"
@@ -165,10 +161,10 @@ def _run_cells(nb, kernel, reader, checkpoint, limits, result) -> None:
         answers = _answers(ck.value)
         if answers is not None:
             result.answers = answers
-        elif ck.status in ("ok", "timeout") and "answers could not be read back" not in " ".join(result.notes):
+        elif ck.status in (RunStatus.OK, RunStatus.TIMEOUT) and "answers could not be read back" not in " ".join(result.notes):
             result.notes.append(f"the answers could not be read back after cell {k + 1}")
-        if ck.status == "timeout" and kernel.alive():
+        if ck.status == RunStatus.TIMEOUT and kernel.alive():
             continue
-        if ck.status in ("dead", "total-timeout", "timeout"):
+        if ck.status in (RunStatus.DEAD, RunStatus.TOTAL_TIMEOUT, RunStatus.TIMEOUT):
             result.failure = f"{death_reason(kernel.exit_code())} after cell {k + 1}"
             break

@@ -34,12 +34,14 @@ from __future__ import annotations
 import base64
 import json
 import os
+import queue
 import select
 import subprocess
 import threading
 import time
 
-from .sandbox import HOME, KernelPython, grader_paths, kernel_env
+from .launch import HOME, KernelPython, grader_paths, kernel_env, sandbox_command
+from .seccomp import userns_filter
 
 #: The zygote's program (run as ``python -c``; stdlib, numpy, scipy and ipykernel only).
 ZYGOTE = r'''
@@ -276,3 +278,113 @@ def zygote_for(python: KernelPython) -> Zygote | None:
         _zygotes.pop(python.executable, None)
         return None
     return z
+
+
+# --- a kernel forked into its sandbox ------------------------------------------------------
+
+def _high_pipe() -> tuple:
+    """A pipe whose write end is numbered 100 or more: clear of the sandbox wrapper's fd 9 (the seccomp program)."""
+    import fcntl
+
+    r, w = os.pipe()
+    high = fcntl.fcntl(w, fcntl.F_DUPFD_CLOEXEC, 100)
+    os.close(w)
+    return r, high
+
+
+def _read_until(fd: int, end: bytes, timeout: float, limit: int = 65536) -> bytes:
+    """What ``fd`` (a pipe) gives until it ends with ``end`` (trailing whitespace aside), EOF, or ``timeout`` seconds."""
+    data, deadline = b"", time.monotonic() + timeout
+    while len(data) < limit and not data.rstrip().endswith(end):
+        ready, _, _ = select.select([fd], [], [], max(0.0, deadline - time.monotonic()))
+        if not ready:
+            break
+        chunk = os.read(fd, 4096)
+        if not chunk:
+            break
+        data += chunk
+    return data
+
+
+def start_forked(kernel, cls, home, host_files, seccomp) -> bool:
+    """Start ``kernel`` (a :class:`~.kernel.Kernel` whose uid, folders and group are made) from the zygote, in a
+    holder sandbox; False (nothing left running) if that cannot be done, and it is started the usual way."""
+    from jupyter_client import BlockingKernelClient
+
+    z = zygote_for(kernel.python)
+    if z is None:
+        return False
+    r, w = _high_pipe()
+    holder = None
+    try:
+        cmd = sandbox_command(kernel.kind, kernel.python, runtime=kernel.runtime, home=home, uid=kernel.uid,
+                              limits=kernel.limits, files=host_files, seccomp=seccomp, cgroup_procs=kernel.cgroup_procs,
+                              holder_info_fd=w)
+        holder = kernel.holder = subprocess.Popen(cmd, pass_fds=(w,), stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                                  stderr=subprocess.DEVNULL, cwd="/", env={"PATH": "/usr/local/bin:/usr/bin:/bin"})
+        os.close(w)
+        w = None
+        ready_r = holder.stdout.fileno()
+        # bubblewrap reports the namespaces as soon as it made them, before it builds the file system in them:
+        # the kernel may join only once the holder runs, in the finished sandbox.
+        info = json.loads(_read_until(r, b"}", 30).decode())
+        if _read_until(ready_r, b"ready", 30).strip() != b"ready":
+            raise RuntimeError("the sandbox did not start")
+        namespaces = {ns: int(info[f"{ns}-namespace"]) for ns in ("net", "ipc", "uts", "pid", "mnt")}
+        km = kernel.make_manager(cls)
+        km.write_connection_file()
+        kernel.zygote, kernel.km = z, km
+        kernel.rid = z.spawn(holder=int(info["child-pid"]), namespaces=namespaces, uid=kernel.uid, home=HOME,
+                             connection_file=km.connection_file, cgroup_procs=kernel.cgroup_procs,
+                             limits=kernel.limits, seccomp=userns_filter())
+        kernel.kc = BlockingKernelClient(context=kernel.ctx)
+        kernel.kc.load_connection_file(km.connection_file)
+        kernel.kc.start_channels()
+        _wait_ready(kernel, max(30.0, kernel.limits.cell_timeout))
+    except Exception:
+        if w is not None:
+            os.close(w)
+        kernel.kill()
+        if kernel.kc is not None:
+            kernel.kc.stop_channels()
+        kernel.kc = kernel.km = kernel.zygote = kernel.rid = kernel.holder = None
+        return False
+    finally:
+        os.close(r)
+        if holder is not None:
+            holder.stdout.close()  # it said ready (or failed); nothing else comes on it
+    kernel.lock_runtime()
+    kernel.started = time.monotonic()
+    return True
+
+
+def _wait_ready(kernel, timeout: float):
+    """Until the kernel answers kernel_info and its IOPub carries the idle status of that request.
+
+    The second proves our IOPub subscription is live, so no output of the first cell can be
+    lost (jupyter_client's wait_for_ready waits 0.2 s of IOPub silence instead).
+    """
+    deadline = time.monotonic() + timeout
+    msg_id, replied = kernel.kc.kernel_info(), False
+    while True:
+        if time.monotonic() > deadline or not kernel.alive():
+            raise RuntimeError(f"the kernel did not start (holder {kernel.holder.poll()}, kernel "
+                               f"{kernel.zygote.exit_code(kernel.rid)}: {kernel.zygote.errors.get(kernel.rid, '')})")
+        if not replied:
+            try:
+                msg = kernel.kc.get_shell_msg(timeout=0.05)
+            except queue.Empty:
+                continue
+            replied = isinstance(msg, dict) and msg.get("msg_type") == "kernel_info_reply"
+            last = time.monotonic()
+            continue
+        try:
+            msg = kernel.kc.get_iopub_msg(timeout=0.05)
+        except queue.Empty:
+            if time.monotonic() > last + 0.1:  # the status was published before we subscribed: ask again
+                msg_id, replied = kernel.kc.kernel_info(), False
+            continue
+        if isinstance(msg, dict) and msg.get("msg_type") == "status" \
+                and msg.get("parent_header", {}).get("msg_id") == msg_id \
+                and msg.get("content", {}).get("execution_state") == "idle":
+            return

@@ -1,4 +1,4 @@
-"""One kernel for one notebook, started in a sandbox (:mod:`.sandbox`) and talked to over IPC.
+"""One kernel for one notebook, started in a sandbox (:mod:`.launch`) and talked to over IPC.
 
 Cells run through jupyter_client directly, polling with short timeouts and watching the
 kernel process, the cell deadline and the total deadline, so a dead or hung kernel never
@@ -17,21 +17,32 @@ import tempfile
 import time
 from contextlib import ExitStack
 from dataclasses import dataclass, field
+from enum import StrEnum
 
+from ..untrusted import clean_text
 from .cgroups import CgroupLimits, make_cgroup
-from .sandbox import HOME, KernelPython, Limits, kernel_python, sandbox_command
+from .launch import HOME, KernelPython, Limits, kernel_python, sandbox_command
 from .seccomp import userns_filter
-from .untrusted import clean_text
 
 #: Messages queued per socket before ZeroMQ drops (with ``Limits.message_bytes``, bounds the parent's memory).
 RECEIVE_QUEUE = 32
+
+
+class RunStatus(StrEnum):
+    """How one request to the kernel ended."""
+
+    OK = "ok"
+    ERROR = "error"  # the cell raised
+    TIMEOUT = "timeout"  # over the cell's time (interrupted, or killed when it ignored the interrupt)
+    DEAD = "dead"  # the kernel died or could not be reached
+    TOTAL_TIMEOUT = "total-timeout"  # over the notebook's time: the kernel was killed
 
 
 @dataclass
 class CellRun:
     """The outcome of one cell (or one evaluation)."""
 
-    status: str  # "ok", "error", "timeout", "dead", "total-timeout"
+    status: RunStatus
     outputs: list = field(default_factory=list)
     error: str | None = None
     truncated: bool = False
@@ -39,30 +50,28 @@ class CellRun:
     lost_output: bool = False
 
 
-def _high_pipe() -> tuple:
-    """A pipe whose write end is numbered 100 or more: clear of the sandbox wrapper's fd 9 (the seccomp program)."""
-    import fcntl
+@dataclass(frozen=True)
+class KernelSpec:
+    """Everything that makes one kernel: its sandbox kind, limits, read-only files, interpreter and start.
 
-    r, w = os.pipe()
-    high = fcntl.fcntl(w, fcntl.F_DUPFD_CLOEXEC, 100)
-    os.close(w)
-    return r, high
+    ``sandbox`` is one of :data:`~.launch.KINDS` (``"local"`` only for our own notebooks); ``files``
+    are ``(name, bytes)`` pairs put read-only in the kernel's working folder (``ikin_api.py``); with
+    ``forked`` a bwrap kernel is forked from this process's pre-imported zygote into the fresh
+    sandbox (:mod:`.zygote`; worth it from about three kernels per process) instead of started in it.
+    """
 
+    sandbox: str
+    limits: Limits
+    files: tuple = ()
+    python: KernelPython | None = None
+    forked: bool = False
 
-def _read_until(fd: int, end: bytes, timeout: float, limit: int = 65536) -> bytes:
-    """What ``fd`` (a pipe) gives until it ends with ``end`` (trailing whitespace aside), EOF, or ``timeout`` seconds."""
-    import select
-
-    data, deadline = b"", time.monotonic() + timeout
-    while len(data) < limit and not data.rstrip().endswith(end):
-        ready, _, _ = select.select([fd], [], [], max(0.0, deadline - time.monotonic()))
-        if not ready:
-            break
-        chunk = os.read(fd, 4096)
-        if not chunk:
-            break
-        data += chunk
-    return data
+    @classmethod
+    def of(cls, sandbox: str, limits: Limits, files: dict | None = None, python: KernelPython | None = None,
+           forked: bool = False) -> "KernelSpec":
+        """A spec from a files dict (name → bytes), the interpreter defaulting to this one."""
+        return cls(sandbox, limits, tuple(sorted((name, bytes(data)) for name, data in (files or {}).items())),
+                   python or kernel_python(), forked and sandbox == "bwrap")
 
 
 def _kernel_manager_class():
@@ -96,43 +105,38 @@ def _context(limits: Limits):
 
 
 class Kernel:
-    """One kernel; use as a context manager.
+    """One kernel made from a :class:`KernelSpec`: ``start()`` it (or use it as a context manager), ``close()`` it.
 
-    Parameters
-    ----------
-    kind : str
-        The sandbox (:data:`kinegrade.notebooks.sandbox.KINDS`); ``"local"`` only for our own notebooks.
-    limits : Limits
-    files : dict
-        Name -> bytes, put read-only in the kernel's working folder (``ikin_api.py``).
-    python : KernelPython, optional
-        The kernel interpreter (default: this one).
-    forked : bool
-        In a bwrap sandbox, fork the kernel from this process's pre-imported zygote into the
-        fresh sandbox (:mod:`.zygote`) instead of starting an interpreter in it (worth it from
-        about three kernels per process: the zygote's own start costs about a second); the
-        kernel is started the usual way where the zygote cannot run.
+    It runs cells (:meth:`execute`) and silent evaluations (:meth:`evaluate`) under the spec's
+    cell and total deadlines, and never blocks on a dead or hung kernel.
     """
 
-    def __init__(self, kind: str, limits: Limits, files: dict | None = None, python: KernelPython | None = None,
-                 forked: bool = False):
-        self.kind, self.limits, self.files = kind, limits, dict(files or {})
-        self.python = python or kernel_python()
-        self.forked = forked and kind == "bwrap"
+    def __init__(self, spec: KernelSpec):
+        self.spec = spec
+        self.kind, self.limits, self.files, self.python = spec.sandbox, spec.limits, dict(spec.files), spec.python
         self.zygote = self.rid = self.holder = None
         self.km = self.kc = self.ctx = None
         self.output_bytes = 0
         self.uid = os.geteuid()
         self.cgroup = None
+        self.started = time.monotonic()
         self._stack = ExitStack()
 
-    def __enter__(self):
+    def start(self) -> "Kernel":
+        """Start the kernel in its sandbox; on failure nothing is left running and the error is raised."""
         try:
             self._start()
         except BaseException:
-            self.__exit__(None, None, None)
+            self.close()
             raise
         return self
+
+    def __enter__(self):
+        return self.start()
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
 
     def _start(self):
         from .uids import uid_lease, work_dir
@@ -176,12 +180,14 @@ class Kernel:
         os.chmod(self.runtime, 0o700)
         cls = _kernel_manager_class()
         self.ctx = _context(self.limits)
-        if self.forked and self._start_forked(cls, home, host_files, seccomp):
-            return
-        km = self._manager(cls)
+        if self.spec.forked and self.kind == "bwrap":
+            from .zygote import start_forked
+
+            if start_forked(self, cls, home, host_files, seccomp):
+                return
+        km = self.make_manager(cls)
         km.sandbox_cmd = sandbox_command(self.kind, self.python, runtime=self.runtime, home=home, uid=self.uid,
-                                         limits=self.limits, files=host_files, seccomp=seccomp,
-                                         cgroup_procs=self.cgroup.procs if self.cgroup else ())
+                                         limits=self.limits, files=host_files, seccomp=seccomp, cgroup_procs=self.cgroup_procs)
         km.kernel_spec.interrupt_mode = "message"
         km.kernel_spec.argv = ["-f", "{connection_file}"]
         km.kernel_spec.env = {}
@@ -192,108 +198,27 @@ class Kernel:
         self.kc.start_channels()
         self.kc.wait_for_ready(timeout=max(30.0, self.limits.cell_timeout))
         if self.kind != "local":
-            self._lock_runtime()
+            self.lock_runtime()
         self.started = time.monotonic()
 
-    def _manager(self, cls):
+    @property
+    def cgroup_procs(self) -> tuple:
+        """The control-group files the kernel joins (none where no group could be made)."""
+        return self.cgroup.procs if self.cgroup else ()
+
+    def make_manager(self, cls):
         """This kernel's KernelManager: IPC sockets and the connection file in its runtime folder, owned by its uid."""
         km = cls(kernel_name="python3", transport="ipc", ip=os.path.join(self.runtime, "k"), context=self.ctx,
                  connection_file=os.path.join(self.runtime, "kernel.json"))
         km.sandbox_uid = self.uid if self.kind != "local" else -1
         return km
 
-    def _lock_runtime(self):
+    def lock_runtime(self):
         """Once the kernel is up: it can create nothing more in the runtime folder (which is on the host's disk)."""
         os.chown(self.runtime, 0, 0)
         os.chmod(self.runtime, 0o711)
         os.chown(self.km.connection_file, 0, 0)
         os.chmod(self.km.connection_file, 0o600)
-
-    def _start_forked(self, cls, home, host_files, seccomp) -> bool:
-        """Start the kernel from the zygote in a holder sandbox; False (nothing left running) if that cannot be done."""
-        import json
-
-        from jupyter_client import BlockingKernelClient
-
-        from .zygote import zygote_for
-
-        z = zygote_for(self.python)
-        if z is None:
-            return False
-        r, w = _high_pipe()
-        holder = None
-        try:
-            cmd = sandbox_command(self.kind, self.python, runtime=self.runtime, home=home, uid=self.uid, limits=self.limits,
-                                  files=host_files, seccomp=seccomp, cgroup_procs=self.cgroup.procs if self.cgroup else (),
-                                  holder_info_fd=w)
-            holder = self.holder = subprocess.Popen(cmd, pass_fds=(w,), stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-                                                    stderr=subprocess.DEVNULL, cwd="/",
-                                                    env={"PATH": "/usr/local/bin:/usr/bin:/bin"})
-            os.close(w)
-            w = None
-            ready_r = holder.stdout.fileno()
-            # bubblewrap reports the namespaces as soon as it made them, before it builds the file system in them:
-            # the kernel may join only once the holder runs, in the finished sandbox.
-            info = json.loads(_read_until(r, b"}", 30).decode())
-            if _read_until(ready_r, b"ready", 30).strip() != b"ready":
-                raise RuntimeError("the sandbox did not start")
-            namespaces = {ns: int(info[f"{ns}-namespace"]) for ns in ("net", "ipc", "uts", "pid", "mnt")}
-            km = self._manager(cls)
-            km.write_connection_file()
-            self.zygote, self.km = z, km
-            self.rid = z.spawn(holder=int(info["child-pid"]), namespaces=namespaces, uid=self.uid, home=HOME,
-                               connection_file=km.connection_file, cgroup_procs=self.cgroup.procs if self.cgroup else (),
-                               limits=self.limits, seccomp=userns_filter())
-            self.kc = BlockingKernelClient(context=self.ctx)
-            self.kc.load_connection_file(km.connection_file)
-            self.kc.start_channels()
-            self._wait_ready(max(30.0, self.limits.cell_timeout))
-        except Exception:
-            if w is not None:
-                os.close(w)
-            self.kill()
-            if self.kc is not None:
-                self.kc.stop_channels()
-            self.kc = self.km = self.zygote = self.rid = self.holder = None
-            return False
-        finally:
-            os.close(r)
-            if holder is not None:
-                holder.stdout.close()  # it said ready (or failed); nothing else comes on it
-        self._lock_runtime()
-        self.started = time.monotonic()
-        return True
-
-    def _wait_ready(self, timeout: float):
-        """Until the kernel answers kernel_info and its IOPub carries the idle status of that request.
-
-        The second proves our IOPub subscription is live, so no output of the first cell can be
-        lost (jupyter_client's wait_for_ready waits 0.2 s of IOPub silence instead).
-        """
-        deadline = time.monotonic() + timeout
-        msg_id, replied = self.kc.kernel_info(), False
-        while True:
-            if time.monotonic() > deadline or not self.alive():
-                raise RuntimeError(f"the kernel did not start (holder {self.holder.poll()}, kernel "
-                                   f"{self.zygote.exit_code(self.rid)}: {self.zygote.errors.get(self.rid, '')})")
-            if not replied:
-                try:
-                    msg = self.kc.get_shell_msg(timeout=0.05)
-                except queue.Empty:
-                    continue
-                replied = isinstance(msg, dict) and msg.get("msg_type") == "kernel_info_reply"
-                last = time.monotonic()
-                continue
-            try:
-                msg = self.kc.get_iopub_msg(timeout=0.05)
-            except queue.Empty:
-                if time.monotonic() > last + 0.1:  # the status was published before we subscribed: ask again
-                    msg_id, replied = self.kc.kernel_info(), False
-                continue
-            if isinstance(msg, dict) and msg.get("msg_type") == "status" \
-                    and msg.get("parent_header", {}).get("msg_id") == msg_id \
-                    and msg.get("content", {}).get("execution_state") == "idle":
-                return
 
     def alive(self) -> bool:
         if self.holder is not None:
@@ -327,10 +252,10 @@ class Kernel:
             now = time.monotonic()
             if now > total_deadline:
                 self.kill()
-                run.status = "total-timeout"
+                run.status = RunStatus.TOTAL_TIMEOUT
                 return run
             if not self.alive():
-                run.status = "dead"
+                run.status = RunStatus.DEAD
                 return run
             if now > deadline and interrupted_at is None:
                 interrupted_at = now
@@ -340,7 +265,7 @@ class Kernel:
                     pass
             if interrupted_at is not None and now > interrupted_at + 2.0:
                 self.kill()
-                run.status = "timeout"
+                run.status = RunStatus.TIMEOUT
                 return run
             if not reply and replied_at is None and self._replied(msg_id):
                 replied_at = now
@@ -348,7 +273,7 @@ class Kernel:
                 # The reply came, the idle status did not: output was dropped (a message over the size cap).
                 run.lost_output = True
                 if interrupted_at is not None:
-                    run.status = "timeout"
+                    run.status = RunStatus.TIMEOUT
                 return run
             try:
                 msg = (self.kc.get_shell_msg if reply else self.kc.get_iopub_msg)(timeout=0.1)
@@ -356,7 +281,7 @@ class Kernel:
                 continue
             except Exception as exc:  # the kernel's messages are unreadable (e.g. it patched json.dumps)
                 self.kill()
-                run.status = "dead"
+                run.status = RunStatus.DEAD
                 run.error = f"the kernel's messages could not be read ({type(exc).__name__})"
                 return run
             if not isinstance(msg, dict) or not isinstance(msg.get("parent_header"), dict) \
@@ -366,7 +291,7 @@ class Kernel:
             if reply:
                 if kind == "execute_reply":
                     if interrupted_at is not None:
-                        run.status = "timeout"
+                        run.status = RunStatus.TIMEOUT
                     expr = content.get("user_expressions")
                     value = expr.get("kg") if isinstance(expr, dict) else None
                     data = value.get("data") if isinstance(value, dict) else None
@@ -376,10 +301,10 @@ class Kernel:
                 continue
             if kind == "status" and content.get("execution_state") == "idle":
                 if interrupted_at is not None:
-                    run.status = "timeout"
+                    run.status = RunStatus.TIMEOUT
                 return run
             if kind == "error":
-                run.status = "error" if run.status == "ok" else run.status
+                run.status = RunStatus.ERROR if run.status == RunStatus.OK else run.status
                 run.error = clean_text(f"{content.get('ename')}: {content.get('evalue')}", 500)
             if collect and kind in ("stream", "display_data", "execute_result", "error"):
                 size = len(str(content))
@@ -411,8 +336,8 @@ class Kernel:
             msg_id = self.kc.execute(code, store_history=True, allow_stdin=False, stop_on_error=False)
         except Exception as exc:
             self.kill()
-            return CellRun("dead", error=f"the kernel could not be reached ({type(exc).__name__})")
-        return self._wait(msg_id, CellRun("ok"), collect, reply=False)
+            return CellRun(RunStatus.DEAD, error=f"the kernel could not be reached ({type(exc).__name__})")
+        return self._wait(msg_id, CellRun(RunStatus.OK), collect, reply=False)
 
     def evaluate(self, expression: str) -> CellRun:
         """Evaluate ``expression`` silently; its text form comes back on the shell channel (``.value``)."""
@@ -421,8 +346,8 @@ class Kernel:
                                      user_expressions={"kg": expression})
         except Exception as exc:
             self.kill()
-            return CellRun("dead", error=f"the kernel could not be reached ({type(exc).__name__})")
-        return self._wait(msg_id, CellRun("ok"), False, reply=True)
+            return CellRun(RunStatus.DEAD, error=f"the kernel could not be reached ({type(exc).__name__})")
+        return self._wait(msg_id, CellRun(RunStatus.OK), False, reply=True)
 
     def kill(self):
         if self.holder is not None:  # the holder's end ends the sandbox's PID namespace, and the kernel in it
@@ -437,7 +362,8 @@ class Kernel:
         except Exception:
             pass
 
-    def __exit__(self, *exc):
+    def close(self):
+        """End the kernel and its sandbox; free its uid, control group and folders (safe to call twice)."""
         try:
             if self.kc is not None:
                 self.kc.stop_channels()
@@ -447,69 +373,9 @@ class Kernel:
             self.kill()
         if self.zygote is not None:
             self.zygote.forget(self.rid)
+            self.zygote = None
         if self.ctx is not None:
             self.ctx.destroy(linger=0)
+            self.ctx = None
+        self.kc = None
         self._stack.close()
-        return False
-
-
-# --- a spare kernel per process, started while the last student's answers are graded -------------
-
-_spare: dict = {"config": None, "future": None, "pool": None, "finalizer": None}
-
-
-def _config(kind, limits, files, python, forked) -> tuple:
-    return (kind, limits, tuple(sorted((name, bytes(data)) for name, data in (files or {}).items())),
-            (python or kernel_python()).executable, forked)
-
-
-def _spare_kernel():
-    """The spare's kernel once started (None if it could not start), with the spare slot emptied."""
-    future, _spare["future"], _spare["config"] = _spare["future"], None, None
-    if future is None:
-        return None
-    try:
-        return future.result()
-    except Exception:
-        return None
-
-
-def _close_spare() -> None:
-    kernel = _spare_kernel()
-    if kernel is not None:
-        kernel.__exit__(None, None, None)
-
-
-def take_kernel(kind: str, limits: Limits, files: dict, python: KernelPython | None = None, forked: bool = False) -> Kernel:
-    """A started kernel for one notebook: the spare (never used by anyone) if it was made for this, else a new one.
-
-    The caller owns it (``__exit__`` ends it). Its total deadline counts from now.
-    """
-    same = _spare["config"] == _config(kind, limits, files, python, forked)
-    kernel = _spare_kernel()
-    if kernel is not None and (not same or not kernel.alive()):
-        kernel.__exit__(None, None, None)
-        kernel = None
-    if kernel is None:
-        return Kernel(kind, limits, files, python, forked).__enter__()
-    kernel.started = time.monotonic()
-    return kernel
-
-
-def start_spare(kind: str, limits: Limits, files: dict, python: KernelPython | None = None, forked: bool = False) -> None:
-    """Start the next notebook's kernel (a fresh sandbox of its own) in the background; :func:`take_kernel` takes it.
-
-    One long-lived thread starts every spare: the sandbox dies with the thread that started it
-    (bubblewrap's ``--die-with-parent`` and the zygote's parent-death signal follow the thread).
-    """
-    import multiprocessing.util
-    from concurrent.futures import ThreadPoolExecutor
-
-    _close_spare()
-    if _spare["pool"] is None:
-        _spare["pool"] = ThreadPoolExecutor(max_workers=1, thread_name_prefix="kinegrade-spare")
-    if _spare["finalizer"] is None:
-        # Pool workers leave through os._exit, which skips atexit: multiprocessing's finalizers still run.
-        _spare["finalizer"] = multiprocessing.util.Finalize(None, _close_spare, exitpriority=10)
-    _spare["config"] = _config(kind, limits, files, python, forked)
-    _spare["future"] = _spare["pool"].submit(lambda: Kernel(kind, limits, files, python, forked).__enter__())
