@@ -56,7 +56,7 @@ def register(commands) -> None:
 
 
 def _command(args):
-    from .cli import progress_wanted
+    from .arguments import progress_wanted
 
     for name, path in write_demo(Path(args.out), progress=progress_wanted()).items():
         print(f"{name}: {path}")

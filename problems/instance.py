@@ -19,7 +19,8 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, replace
 
-from .model import Figure, Kind, Part, Step, Tolerance, plain, split_points
+from .model import Figure, Kind, Part, Step, Tolerance, plain
+from .points import split_points
 
 
 @dataclass(frozen=True)
@@ -139,7 +140,7 @@ class Instance:
         return float(sum(p.points for p in self.parts))
 
     def with_points(self, points: float) -> "Instance":
-        """The instance worth ``points`` in all, shared among its parts by :func:`~.model.split_points`.
+        """The instance worth ``points`` in all, shared among its parts by :func:`~.points.split_points`.
 
         Every output that scores a problem (notebooks, Gradescope, PrairieLearn, ``grade-answers``,
         Moodle, paper) takes its instance from here, so a part is worth the same everywhere.

@@ -3,7 +3,7 @@
 A problem's variant is an :class:`~kinegrade.problems.instance.Instance` made of these: each
 :class:`Part` carries its key, :class:`~kinegrade.problems.tolerance.Tolerance`, named
 :class:`Mistake` s, an :class:`IKCheck` for joint angles, and its points (a problem's points are
-shared among its parts by :func:`split_points`, the one rule every output uses).
+shared among its parts by :func:`~kinegrade.problems.points.split_points`, the one rule every output uses).
 
 Everything is a frozen dataclass with a plain-JSON round trip (``to_dict`` /
 ``from_dict``): no NaN, no numpy scalars, arrays as nested lists. Answers are
@@ -12,13 +12,12 @@ Everything is a frozen dataclass with a plain-JSON round trip (``to_dict`` /
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
-from fractions import Fraction
 from enum import StrEnum
 
 import numpy as np
 
+from .plain import array2d, plain
 from .robots import Robot
 from .tolerance import Tolerance, ToleranceMode
 
@@ -83,44 +82,6 @@ MISTAKE_CODES = {
     "angle-wrapped": "Your angles differ from the answer by multiples of 2π.",
     "first-iterate": "These are the angles after the first Newton–Raphson step; the question asks for the angles the method converges to.",
 }
-
-
-def plain(x):
-    """JSON-safe plain Python: arrays → nested lists of float, numpy scalars → float/int, enums → str."""
-    if isinstance(x, StrEnum):
-        return x.value
-    if isinstance(x, np.ndarray):
-        return plain(x.tolist())
-    if isinstance(x, (np.floating, float)):
-        v = float(x)
-        if not math.isfinite(v):
-            raise ValueError(f"refusing to serialize a non-finite number {v!r}")
-        return 0.0 if v == 0 else v
-    if isinstance(x, np.bool_):
-        return bool(x)
-    if isinstance(x, (np.integer,)):
-        return int(x)
-    if isinstance(x, bool) or x is None or isinstance(x, (int, str)):
-        return x
-    if isinstance(x, dict):
-        return {str(k): plain(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [plain(v) for v in x]
-    if hasattr(x, "to_dict"):
-        return x.to_dict()
-    raise TypeError(f"cannot serialize {type(x).__name__}")
-
-
-def array2d(x) -> np.ndarray:
-    """A read-only 2-D float array; vectors become (n, 1) columns."""
-    a = np.asarray(x, dtype=float)
-    if a.ndim == 0:
-        a = a.reshape(1, 1)
-    elif a.ndim == 1:
-        a = a.reshape(-1, 1)
-    a = a + 0.0
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True)
@@ -402,45 +363,3 @@ def part(name, prompt, kind, answer, mistakes=(), points=1.0, **kw) -> Part:
         answer = answer.reshape(1, 1)
     tol = kw.pop("tolerance", None) or tolerance_for(kind, answer)
     return Part(name, prompt, Kind(kind), answer, tol, tuple(m for m in mistakes if m is not None), points, **kw)
-
-
-# --- points ---------------------------------------------------------------------------------
-
-def split_points(points: float, n: int) -> list:
-    """``points`` shared among ``n`` parts in printable amounts: halves if they go round, else tenths.
-
-    The shares sum to ``points`` exactly; larger shares come first.
-
-    Examples
-    --------
-    >>> split_points(5, 3), split_points(4, 2), split_points(1, 3)
-    ([2.0, 1.5, 1.5], [2.0, 2.0], [0.4, 0.3, 0.3])
-    """
-    if n < 1:
-        raise ValueError(f"n: expected at least one part; got {n}")
-    for unit in (0.5, 0.1):
-        units = round(points / unit)
-        if abs(units * unit - points) < 1e-9 and units >= n:
-            base, extra = divmod(units, n)
-            return [round((base + (1 if k < extra else 0)) * unit, 10) for k in range(n)]
-    return [points / n] * n
-
-
-def integer_weights(amounts) -> list:
-    """The smallest positive whole numbers in proportion to ``amounts`` (points, or points per entry).
-
-    PrairieLearn's element ``weight`` and Moodle's Cloze blank weights are whole numbers; these
-    weigh every part exactly as its points do (amounts are read as the decimals they print as).
-
-    Examples
-    --------
-    >>> integer_weights([2, 1.5, 1.5]), integer_weights([10]), integer_weights([0.4, 0.3, 0.3])
-    ([4, 3, 3], [1], [4, 3, 3])
-    """
-    shares = [x if isinstance(x, Fraction) else Fraction(str(float(x))) for x in amounts]
-    if not shares:
-        return []
-    scale = math.lcm(*[s.denominator for s in shares])
-    ints = [int(s * scale) for s in shares]
-    g = math.gcd(*ints) if any(ints) else 1
-    return [max(1, v // g) for v in ints]

@@ -8,8 +8,9 @@ import pytest
 
 MODULES = [f"kinegrade.reference.{m}" for m in ("se3", "poe", "ik", "dh", "analytic_ik", "velocity", "statics")]
 MODULES += [f"kinegrade.grader.{m}" for m in ("parse", "compare", "grading", "analytics")] + ["kinegrade.grader"]
-MODULES += [f"kinegrade.problems.{m}" for m in ("registry", "robots", "spec", "figures.scene", "steps", "text", "model",
-                                                 "instance", "tolerance", "mistakes", "closed_form_steps", "solution_sets")]
+MODULES += [f"kinegrade.problems.{m}" for m in ("registry", "robots.model", "robots.exact", "robots.random", "robots.named",
+                                                 "spec", "figures.scene", "steps", "text", "model", "instance", "tolerance",
+                                                 "points", "plain", "mistakes", "closed_form_steps", "solution_sets")]
 MODULES += ["kinegrade.problems", "kinegrade.solve", "kinegrade.notebooks.answers", "kinegrade.notebooks.lms",
             "kinegrade.documents.exam", "kinegrade.parallel", "kinegrade.progress"]
 MODULES += [f"kinegrade.render.{m}" for m in ("html", "latex", "markdown", "answers", "sheet", "workbook", "figures.svg",

@@ -199,7 +199,7 @@ def test_each_part_label_sits_on_the_page_of_its_answer_box(exam):
 
 
 def test_points_split_into_printable_amounts():
-    from kinegrade.problems.model import split_points
+    from kinegrade.problems.points import split_points
     from kinegrade import problems
 
     for total, n in [(5, 3), (10, 3), (1, 3), (7, 2), (2.5, 4), (3, 8)]:

@@ -14,7 +14,8 @@ from kinegrade.cli import main
 from kinegrade.notebooks.assign import ikin_api
 from kinegrade.prairielearn.export import export_course
 from kinegrade.prairielearn.tester import check_course, check_info
-from kinegrade.prairielearn.worker import Failure, check_workspace
+from kinegrade.prairielearn.emulator.phases import Failure
+from kinegrade.prairielearn.emulator.workspace import check_workspace
 from kinegrade.prairielearn.workspace import IKIN_API_COURSE_FILE, WORKBOOK, workspace_files
 from kinegrade.problems.spec import example_spec_path, load_spec, spec_from_dict
 

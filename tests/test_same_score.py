@@ -25,8 +25,11 @@ from kinegrade.notebooks.assign import assign
 from kinegrade.notebooks.batch import grade_notebooks
 from kinegrade.notebooks.gradescope import gradescope_config, write_autograder
 from kinegrade.prairielearn.export import export_course
-from kinegrade.prairielearn.worker import element_prepare, elements, render_mustache, run_phase, submit
+from kinegrade.prairielearn.emulator.elements import elements
+from kinegrade.prairielearn.emulator.mustache import render_mustache
+from kinegrade.prairielearn.emulator.phases import run_phase, submit
 from kinegrade.problems.model import Kind
+from kinegrade.problems.points import integer_weights
 from kinegrade.problems.spec import instances_for, quiz_instance, spec_from_dict, student_seed
 from kinegrade.render.answers import python_literal, typed
 
@@ -116,14 +119,14 @@ def test_prairielearn(world):
                 base = {"params": {}, "correct_answers": {}, "variant_seed": seed, "options": {}}
                 run_phase(server, "generate", base, seed)
                 els = elements(render_mustache(html, [base]))
-                for tag, attrs, inner in els:
-                    element_prepare(base, tag, attrs, inner)
-                weights = {a["answers-name"]: int(a["weight"]) for _, a, _ in els}
-                assert weights == dict(zip([q.name for q in inst.parts], problems.model.integer_weights(
+                for el in els:
+                    el.prepare(base)
+                weights = {el.name: el.weight for el in els}
+                assert weights == dict(zip([q.name for q in inst.parts], integer_weights(
                     [q.points for q in inst.parts]))), p.type
-                for tag, attrs, _ in els:  # each element states its part's own comparison
-                    t = inst.part(attrs["answers-name"]).tolerance
-                    if tag in ("pl-matrix-input", "pl-number-input"):
+                for el in els:  # each element states its part's own comparison
+                    t, attrs = inst.part(el.name).tolerance, el.attrs
+                    if el.tag in ("pl-matrix-input", "pl-number-input"):
                         assert (attrs["comparison"], float(attrs["rtol"]), float(attrs["atol"]), int(attrs["digits"])) == \
                             (t.mode.value, t.rtol, t.atol, t.digits)
                 raw = {s.name: _pl_raw(s, world["answers"][sid][k][s.name]) for s in inst.student_view().slots}

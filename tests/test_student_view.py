@@ -20,7 +20,8 @@ from kinegrade.documents.problemset import instance_markdown
 from kinegrade.grader import grade
 from kinegrade.notebooks.assign import student_notebook
 from kinegrade.prairielearn import runtime
-from kinegrade.prairielearn.worker import element_prepare, elements, render_mustache
+from kinegrade.prairielearn.emulator.elements import elements
+from kinegrade.prairielearn.emulator.mustache import render_mustache
 from kinegrade.prairielearn.workspace import workspace_files
 from kinegrade.render.figures.svg import render_svg
 from kinegrade.problems.instance import StudentView
@@ -188,9 +189,9 @@ def test_every_output_prints_the_number_the_grader_accepts():
             # the key names the right number and its text
             assert any(f"{right.number}\\ \\text{{({right.text}" in p["body"] for p in key["parts"])
             # PrairieLearn: the option marked correct is labelled with the accepted number, and choosing it scores 1
-            els = [e for e in elements(panel) if e[1]["answers-name"] == part.name]
+            els = [e for e in elements(panel) if e.name == part.name]
             assert len(els) == 1
-            element_prepare(data, *els[0])
+            els[0].prepare(data)
             correct = data["correct_answers"][part.name]
             assert correct["html"].startswith(f"{right.number}. ")
             sub = {"params": data["params"], "correct_answers": data["correct_answers"], "variant_seed": 0, "options": {},

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 
 def register(commands) -> None:
-    from ..cli import add_spec
+    from ..arguments import add_spec
 
     p = commands.add("exam", "printable exam versions with answer keys (LaTeX, PDF)", _exam)
     add_spec(p)
@@ -42,7 +42,7 @@ def _pdf_line(r, no_pdf) -> str:
 
 
 def _exam(args):
-    from ..cli import progress_wanted
+    from ..arguments import progress_wanted
     from ..problems.spec import load_spec
     from .exam import write_exam
 
@@ -53,7 +53,7 @@ def _exam(args):
 
 
 def _key(args):
-    from ..cli import progress_wanted
+    from ..arguments import progress_wanted
     from ..problems.spec import load_spec
     from .keys import write_keys
 
@@ -65,7 +65,7 @@ def _key(args):
 
 
 def _handout(args):
-    from ..cli import progress_wanted
+    from ..arguments import progress_wanted
     from ..problems.spec import load_spec
     from .handout import write_handouts
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 
 def register(commands) -> None:
-    from ..cli import add_spec
+    from ..arguments import add_spec
 
     p = commands.add("moodle", "a Moodle XML question bank: a category per problem, N Cloze variants in each", _export,
                      group="export")

@@ -32,7 +32,8 @@ import numpy as np
 
 from ..files import atomic_write
 from ..render.figures.mpl import render as render_figure
-from ..problems.model import Kind, integer_weights
+from ..problems.model import Kind
+from ..problems.points import integer_weights
 from ..problems.spec import Spec, quiz_instance
 from ..render.answers import cloze_help, shown
 from ..render.html import escape, inline_html, markdown_html, steps_html

@@ -11,7 +11,7 @@ import os
 
 
 def register(commands) -> None:
-    from ..cli import add_spec
+    from ..arguments import add_spec
     from .gradescope import FIELDS, VISIBILITY
     from .lms import LMS
 
@@ -64,7 +64,7 @@ def _roster(args) -> dict:
 
 
 def _assign(args):
-    from ..cli import progress_wanted
+    from ..arguments import progress_wanted
     from ..problems.spec import load_spec
     from .assign import assign
 
@@ -79,7 +79,7 @@ def _assign(args):
 
 
 def _gradescope(args):
-    from ..cli import progress_wanted
+    from ..arguments import progress_wanted
     from ..problems.spec import load_spec
     from .gradescope import gradescope_config, write_gradescope
 
@@ -98,7 +98,7 @@ def _gradescope(args):
 
 
 def _grade(args):
-    from ..cli import progress_wanted
+    from ..arguments import progress_wanted
     from .batch import grade_notebooks
     from .sandbox import describe_sandbox
     from .untrusted import terminal_safe

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 
 def register(commands) -> None:
-    from ..cli import add_spec
+    from ..arguments import add_spec
 
     p = commands.add("prairielearn", "PrairieLearn questions (merged into a course, or a new one)", _export, group="export")
     add_spec(p)

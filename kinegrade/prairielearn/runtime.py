@@ -38,7 +38,8 @@ import numpy as np
 from ..grader import FormatError, grade_instance, parse_matrix
 from ..problems import generate as generate_instance
 from ..render.figures.svg import render_svg
-from ..problems.model import Kind, integer_weights
+from ..problems.model import Kind
+from ..problems.points import integer_weights
 from ..render.answers import shown, typed
 from ..render.html import escape, inline_html, markdown_html
 from ..render.sheet import problem_sheet

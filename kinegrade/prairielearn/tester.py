@@ -1,6 +1,6 @@
 """``kinegrade pl-test COURSE_DIR``: run PrairieLearn questions locally, the way PrairieLearn does.
 
-Each question runs in a fresh process (:mod:`kinegrade.prairielearn.worker`) with
+Each question runs in a fresh process (:mod:`kinegrade.prairielearn.emulator.worker`) with
 ``serverFilesCourse`` on ``sys.path`` and its folder as working directory; for N
 variants it checks generate/prepare/parse/grade/test, the ``data`` keys each
 phase may change, JSON safety, the scores of correct, wrong, sign-flipped,
@@ -114,7 +114,7 @@ def workspace_options_problems(ws) -> list:
 
 
 def run_question(course: Path, qid: str, variants: int, seed: int, timeout: float) -> QuestionResult:
-    cmd = [sys.executable, "-m", "kinegrade.prairielearn.worker", str(course), qid, str(variants), str(seed)]
+    cmd = [sys.executable, "-m", "kinegrade.prairielearn.emulator.worker", str(course), qid, str(variants), str(seed)]
     try:
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=str(course))
     except subprocess.TimeoutExpired:
