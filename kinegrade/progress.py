@@ -8,18 +8,22 @@ forked, and the bar shows the count each time it is refreshed.
 from __future__ import annotations
 
 import multiprocessing
+import os
 import sys
 
 
 class SharedCount:
-    """A count that forked worker processes add to and the parent reads."""
+    """A count that forked worker processes add to and the parent reads (``on_add`` runs when the parent adds)."""
 
-    def __init__(self, context: str = "fork"):
+    def __init__(self, context: str = "fork", on_add=None):
         self._value = multiprocessing.get_context(context).Value("i", 0)
+        self._owner, self._on_add = os.getpid(), on_add
 
     def add(self, n: int = 1) -> None:
         with self._value.get_lock():
             self._value.value += n
+        if self._on_add is not None and os.getpid() == self._owner:
+            self._on_add()
 
     @property
     def value(self) -> int:
@@ -55,8 +59,8 @@ class Progress:
         self._show()
 
     def shared(self) -> SharedCount:
-        """A count for worker processes forked after this call; :meth:`refresh` shows it."""
-        self.counter = SharedCount()
+        """A count for worker processes forked after this call (and for this one); :meth:`refresh` shows it."""
+        self.counter = SharedCount(on_add=self.refresh)
         return self.counter
 
     def refresh(self):

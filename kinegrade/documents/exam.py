@@ -126,7 +126,7 @@ def document_latex(spec: Spec, problems: list, heading: str, key: bool, total: f
                   page_break=spec.paper["page_break"] == "problem", cover=cover, figure_files=figure_files)
 
 
-def _space(spec: Spec, k: int):
+def space_asked(spec: Spec, k: int):
     """The working space asked for problem ``k`` (0-based): its own, else the spec's, else None (auto)."""
     own = spec.problems[k].working_space
     if own is not None:
@@ -144,8 +144,8 @@ def write_exam(spec: Spec, versions: int, out_dir, pdf=True, progress=False, job
         raise ValueError(f"--versions: expected a positive integer; got {versions}")
     out = Path(out_dir)
     rows, messages, overfull, builds = [], [], [], []
-    bar = Progress("exam", versions * (4 if pdf else 2), progress).__enter__()
-    with ThreadPoolExecutor(max_workers=jobs or min(4, os.cpu_count() or 1)) as pool:
+    with Progress("exam", versions * (4 if pdf else 2), progress) as bar, \
+            ThreadPoolExecutor(max_workers=jobs or min(4, os.cpu_count() or 1)) as pool:
         for v in range(1, versions + 1):
             label = f"version-{v}"
             instances = exam_instances(spec, v)
@@ -153,7 +153,7 @@ def write_exam(spec: Spec, versions: int, out_dir, pdf=True, progress=False, job
             figures = figure_pages([i.figure for i in instances], vdir / "figures.pdf", vdir)
             for k, inst in enumerate(instances, 1):
                 rows.append({"version": v, "problem": k, "id": spec.problems[k - 1].id, "type": inst.type, "seed": inst.seed})
-            exam = [exam_problem(i.student_view(), k, p.title, figures.get(k), _space(spec, k - 1))
+            exam = [exam_problem(i.student_view(), k, p.title, figures.get(k), space_asked(spec, k - 1))
                     for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
             key = [key_problem(i.key_view(), k, p.title, figures.get(k)) for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
             for name, problems, is_key in (("exam", exam, False), ("key", key, True)):
@@ -168,7 +168,6 @@ def write_exam(spec: Spec, versions: int, out_dir, pdf=True, progress=False, job
             messages.append(built.message)
             overfull += [f"{where}: {o}" for o in built.overfull]
             bar.step()
-    bar.__exit__(None, None, None)
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=["version", "problem", "id", "type", "seed"])
     w.writeheader()

@@ -23,7 +23,7 @@ from ..problems.spec import Spec, instances_for
 from ..render.markdown import inline_markdown, markdown_text
 from ..render.sheet import CONVENTIONS, problem_sheet
 from ..templating import render
-from .exam import _space, document_latex, exam_problem, figure_pages
+from .exam import document_latex, exam_problem, figure_pages, space_asked
 from .keys import SAMPLE
 from .pdf import build_pdf
 
@@ -48,29 +48,28 @@ def write_handouts(spec: Spec, students, out_dir, pdf: bool = True, jobs: int | 
     out = Path(out_dir)
     students = list(students)
     texs = []
-    bar = Progress("handout", len(students) * (2 if pdf else 1), progress).__enter__()
-    for sid in students:
-        views = [i.student_view() for i in instances_for(spec, sid)]
-        pngs = {}
-        for k, view in enumerate(views, 1):
-            if view.figure is not None:
-                pngs[k] = f"figures/{sid}-{k}.png"
-                atomic_write(out / pngs[k], render_figure(view.figure, "png"))
-        pdfs = figure_pages([v.figure for v in views], out / "figures" / f"{sid}.pdf", out)
-        atomic_write(out / f"{sid}.md", handout_markdown(spec, sid, views, pngs))
-        problems = [exam_problem(v, k, p.title, pdfs.get(k), _space(spec, k - 1))
-                    for k, (v, p) in enumerate(zip(views, spec.problems), 1)]
-        tex = out / f"{sid}.tex"
-        atomic_write(tex, document_latex(spec, problems, f"Handout for {sid}", False, sum(v.points for v in views), cover=False))
-        texs.append(tex)
-        bar.step()
     messages = []
-    if pdf:
-        with ThreadPoolExecutor(max_workers=jobs or min(4, os.cpu_count() or 1)) as pool:
-            for r in pool.map(build_pdf, texs):
-                messages.append(r.message)
-                bar.step()
-    bar.__exit__(None, None, None)
+    with Progress("handout", len(students) * (2 if pdf else 1), progress) as bar:
+        for sid in students:
+            views = [i.student_view() for i in instances_for(spec, sid)]
+            pngs = {}
+            for k, view in enumerate(views, 1):
+                if view.figure is not None:
+                    pngs[k] = f"figures/{sid}-{k}.png"
+                    atomic_write(out / pngs[k], render_figure(view.figure, "png"))
+            pdfs = figure_pages([v.figure for v in views], out / "figures" / f"{sid}.pdf", out)
+            atomic_write(out / f"{sid}.md", handout_markdown(spec, sid, views, pngs))
+            problems = [exam_problem(v, k, p.title, pdfs.get(k), space_asked(spec, k - 1))
+                        for k, (v, p) in enumerate(zip(views, spec.problems), 1)]
+            tex = out / f"{sid}.tex"
+            atomic_write(tex, document_latex(spec, problems, f"Handout for {sid}", False, sum(v.points for v in views), cover=False))
+            texs.append(tex)
+            bar.step()
+        if pdf:
+            with ThreadPoolExecutor(max_workers=jobs or min(4, os.cpu_count() or 1)) as pool:
+                for r in pool.map(build_pdf, texs):
+                    messages.append(r.message)
+                    bar.step()
     built = pdf and bool(messages) and all(m == "ok" for m in messages)
     return {"out": out, "handouts": len(students), "pdf": built, "message": next((m for m in messages if m != "ok"), "ok")}
 

@@ -15,15 +15,16 @@ import base64
 import hashlib
 import json
 import os
-import sys
 from dataclasses import replace
-from functools import lru_cache
+from functools import lru_cache, partial
 from importlib.resources import files
 from pathlib import Path
 
 import nbformat
 
 from ..files import atomic_write, validate_ids
+from ..parallel import Lost, map_unordered
+from ..progress import Progress
 from ..render.figures.mpl import render as render_figure
 from ..problems.instance import StudentView
 from ..problems.spec import Spec, instances_for
@@ -214,10 +215,11 @@ def _write_one(spec: Spec, sid: str, out: Path, kernel) -> dict:
     return entry
 
 
-def _write_chunk(spec: Spec, sids, out: Path, execute: bool, ikin: bytes, done=None) -> dict:
+def _write_chunk(spec: Spec, sids, out: Path, execute: bool, ikin: bytes) -> dict:
     """Workbooks and executed solutions of ``sids``: one kernel for all of them, its namespace reset between students.
 
-    Returns each student's key entry, by id (so the key is not computed again in the parent).
+    Returns each student's key entry, by id (so the key is not computed again in the parent); each student
+    done counts in the progress count this process inherited (:func:`_inherit_count`).
     """
     from contextlib import nullcontext
 
@@ -229,73 +231,34 @@ def _write_chunk(spec: Spec, sids, out: Path, execute: bool, ikin: bytes, done=N
     with context as kernel:
         for sid in sids:
             entries[sid] = _write_one(spec, sid, out, kernel)
-            if done is not None:
-                with done.get_lock():
-                    done.value += 1
+            if _COUNT.get("done") is not None:
+                _COUNT["done"].add()
     return entries
 
 
-_SHARED = {}
+_COUNT = {}
 
 
-def _share_counter(done):
-    _SHARED["done"] = done  # a synchronized counter reaches a worker only by inheritance, at its start
-
-
-def _write_chunk_counted(spec, sids, out, execute, ikin):
-    return _write_chunk(spec, sids, out, execute, ikin, _SHARED.get("done"))
-
-
-class _Counter:
-    """A done-counter for one process, with the interface of ``multiprocessing.Value``; it shows progress as it counts."""
-
-    def __init__(self, show):
-        self._value, self._show = 0, show
-
-    @property
-    def value(self):
-        return self._value
-
-    @value.setter
-    def value(self, v):
-        self._value = v
-        self._show(v)
-
-    def get_lock(self):
-        from contextlib import nullcontext
-
-        return nullcontext()
+def _inherit_count(done):
+    _COUNT["done"] = done  # a synchronized count reaches a worker only by inheritance, at its start
 
 
 def _write_workbooks(spec, students, out, execute, ikin, jobs, progress) -> dict:
-    """Every student's workbook and solution, in ``jobs`` processes (forked: they share the imports).
+    """Every student's workbook and solution, in ``jobs`` processes (forked: they share the imports and the spec).
 
-    Returns every student's key entry, by id.
+    Returns every student's key entry, by id; a worker's error is raised here.
     """
-    import multiprocessing
-    import time
-
     jobs = max(1, min(jobs, len(students)))
-    show = (lambda n: print(f"\rassign [{'#' * (30 * n // max(1, len(students))):<30}] {n}/{len(students)}", end="",
-                            file=sys.stderr, flush=True)) if progress else (lambda n: None)
-    if jobs == 1:
-        done = _Counter(show)
-        entries = _write_chunk(spec, students, out, execute, ikin, done)
-    else:
-        ctx = multiprocessing.get_context("fork")  # the workers share the parent's imports and the spec
-        done = ctx.Value("i", 0)
-        chunks = [students[k::jobs] for k in range(jobs)]
-        with ctx.Pool(jobs, initializer=_share_counter, initargs=(done,)) as pool:
-            results = [pool.apply_async(_write_chunk_counted, (spec, c, out, execute, ikin)) for c in chunks]
-            while not all(r.ready() for r in results):
-                show(done.value)
-                time.sleep(0.2)
-            entries = {}
-            for r in results:
-                entries.update(r.get())  # re-raises a worker's error here
-    show(done.value)
-    if progress:
-        print(file=sys.stderr)
+    chunks = [tuple(students[k::jobs]) for k in range(jobs)]
+    entries = {}
+    with Progress("assign", len(students), progress) as bar:
+        work = partial(_write_chunk, spec, out=out, execute=execute, ikin=ikin)
+        for _, outcome in map_unordered(work, chunks, jobs, here=jobs == 1, context="fork", initializer=_inherit_count,
+                                        initargs=(bar.shared(),), poll=bar.refresh):
+            if isinstance(outcome, Lost):
+                raise outcome.error
+            entries.update(outcome)
+        _COUNT.clear()
     return entries
 
 
