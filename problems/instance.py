@@ -23,6 +23,14 @@ from .model import Figure, Kind, Part, Step, Tolerance, plain
 from .points import split_points
 
 
+def _named(items, name: str, what: str):
+    """The item called ``name`` (a part or a slot); a KeyError naming the ones there are."""
+    for item in items:
+        if item.name == name:
+            return item
+    raise KeyError(f"no {what} named {name!r}; {what}s are {[item.name for item in items]}")
+
+
 @dataclass(frozen=True)
 class Slot:
     """An answer blank as a student sees it: no key, no mistakes.
@@ -62,10 +70,7 @@ class StudentView:
     slots: tuple
 
     def slot(self, name: str) -> Slot:
-        for s in self.slots:
-            if s.name == name:
-                return s
-        raise KeyError(f"no slot named {name!r}; slots are {[s.name for s in self.slots]}")
+        return _named(self.slots, name, "slot")
 
     @property
     def points(self) -> float:
@@ -87,10 +92,7 @@ class KeyView:
     seed: int
 
     def part(self, name: str) -> Part:
-        for p in self.parts:
-            if p.name == name:
-                return p
-        raise KeyError(f"no part named {name!r}; parts are {[p.name for p in self.parts]}")
+        return _named(self.parts, name, "part")
 
 
 @dataclass(frozen=True)
@@ -130,10 +132,7 @@ class Instance:
     topic: str = ""
 
     def part(self, name: str) -> Part:
-        for p in self.parts:
-            if p.name == name:
-                return p
-        raise KeyError(f"no part named {name!r}; parts are {[p.name for p in self.parts]}")
+        return _named(self.parts, name, "part")
 
     @property
     def points(self) -> float:
