@@ -20,8 +20,11 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
-from .export import INFO_KEYS
-
+#: The keys PrairieLearn's strict question schema (``schemas/infoQuestion.ts``) allows, written down here apart
+#: from the exporter's own list, so the tester checks what PrairieLearn accepts, not what kinegrade writes.
+INFO_KEYS = {"uuid", "type", "title", "topic", "tags", "clientFiles", "clientTemplates", "template", "gradingMethod",
+             "singleVariant", "showCorrectAnswer", "partialCredit", "options", "externalGradingOptions",
+             "workspaceOptions", "dependencies", "sharingSets", "sharePublicly", "shareSourcePublicly", "preferences"}
 REQUIRED = {"uuid", "type", "title", "topic"}
 
 
