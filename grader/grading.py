@@ -18,7 +18,7 @@ from ..problems.model import MISTAKE_CODES, IKCheck, Kind, Part, Tolerance
 
 from .ik import grade_ik, grade_ik_set
 from .parse import FormatError, parse_matrix
-from .results import NO_ANSWER, Grade, InstanceGrade, fmt_cols, shape_text, with_note
+from .results import NO_ANSWER, Grade, InstanceGrade, credited, fmt_cols, shape_text, with_note
 
 
 
@@ -37,6 +37,8 @@ class Key:
     partial: str
     points: float
     implied: tuple = ()  # the mistakes the key implies (−A, Aᵀ, [v; ω], degrees), as (code, answer, feedback, credit)
+    credit: dict = None  # the course's share per diagnosis (the part's policy)
+    periodic: tuple = ()  # rows that are angles, right modulo 2π
 
 
 def prepare(part: Part) -> Key:
@@ -57,7 +59,8 @@ def _prepare(part: Part) -> Key:
     implied = tuple((m.code, np.asarray(m.answer, float), m.feedback, 0.0)
                     for m in implicit_mistakes(part.kind, part.answer, part.mistakes)) if part.kind != Kind.CHOICE else ()
     return Key(part.name, part.kind, np.asarray(part.answer, float), part.tolerance, mistakes,
-               part.check, part.shape_policy, part.choices, part.partial, float(part.points), implied)
+               part.check, part.shape_policy, part.choices, part.partial, float(part.points), implied, dict(part.credit),
+               part.periodic)
 
 
 def _reconcile(key: Key, value: np.ndarray):
@@ -78,6 +81,13 @@ def _reconcile(key: Key, value: np.ndarray):
     return value, None, None, False
 
 
+def _wrapped_ok(key, value) -> bool:
+    """Whether the answer is the key once its angle rows are brought within π of the key's (multiples of 2π)."""
+    rows = np.array(key.periodic, bool)
+    turns = np.where(rows[:, None], np.round((value - key.answer) / (2 * np.pi)), 0.0)
+    return bool(np.any(turns != 0) and key.tol.accepts(value - 2 * np.pi * turns, key.answer).all())
+
+
 def _round_sig(a, k):
     with np.errstate(divide="ignore"):
         mag = np.floor(np.log10(np.where(a == 0, 1.0, np.abs(a))))
@@ -92,7 +102,9 @@ def _is_rounded_key(value, key, ok) -> bool:
     rounded = np.zeros(key.shape, bool)
     for r in roundings:
         rounded |= np.abs(value - r) <= 1e-9 * np.maximum(1.0, np.abs(key))
-    return bool((ok | rounded).all() and (~ok & rounded).any())
+    wrong = ~ok
+    # zeros where the key is small are the key "rounded" too, but no digit of them is right: not "more digits"
+    return bool((ok | rounded).all() and (wrong & rounded).any() and np.abs(value[wrong]).max() > 0)
 
 
 def grade(part, submission, credit=None) -> Grade:
@@ -103,8 +115,8 @@ def grade(part, submission, credit=None) -> Grade:
     part : Part, or a prepared Key
     submission : str or array-like
     credit : dict, optional
-        Credit per mistake code, overriding the part's (default 0, and 1 for a
-        valid other IK branch or wrapped angles).
+        Credit per mistake code, over the part's own (the course's ``[grading] credit``; by
+        default 0, and 1 for a valid other IK branch, wrapped angles or a row read as a column).
 
     Returns
     -------
@@ -124,7 +136,7 @@ def grade(part, submission, credit=None) -> Grade:
     """
     key = prepare(part)
     try:
-        return _grade(key, submission, credit or {})
+        return _grade(key, submission, (key.credit or {}) | (credit or {}))
     except Exception as exc:  # grade() never raises: an unexpected input is a format error, never a crash
         return Grade(0.0, "Could not read your answer.", None, f"unreadable answer ({type(exc).__name__})", {})
 
@@ -142,9 +154,21 @@ def _grade(key, submission, credit) -> Grade:
         return Grade(0.0, note, note_code, None, {"shape": shape_text(value)})
     if key.check is not None:
         if key.kind == Kind.JOINT_ANGLE_SET:
-            return grade_ik_set(key, value, note)
-        return grade_ik(key, value, note, note_code, credit)
-    return _grade_values(key, value, note, note_code, credit)
+            g = grade_ik_set(key, value, note, credit)
+        else:
+            g = grade_ik(key, value, note, note_code, credit)
+    else:
+        g = _grade_values(key, value, note, note_code, credit)
+    if g.diagnosis == "row-vector" and "row-vector" in credit:  # the course's share for a row typed for a column
+        share, said = credited("row-vector", credit)
+        g = Grade(min(g.score, share), with_note(g.feedback, said), g.diagnosis, g.format_error, g.details)
+    return g
+
+
+def _mistake(code, fb, own, credit, note, details):
+    """The grade of an answer that is the named mistake ``code``: its share, its feedback and what the course said."""
+    share, said = credited(code, credit, own)
+    return Grade(share, with_note(with_note(fb, said), note), code, None, details)
 
 
 def _grade_choice(key, value):
@@ -166,19 +190,22 @@ def _grade_values(key, value, note, note_code, credit):
     if value.shape != a.shape:
         for code, wrong, fb, cr in key.mistakes + key.implied:
             if wrong.shape == value.shape and key.tol.accepts(value, wrong).all():
-                return Grade(credit.get(code, cr), fb, code, None, {"shape": shape_text(value)})
+                return _mistake(code, fb, cr, credit, None, {"shape": shape_text(value)})
         return Grade(0.0, with_note(f"Expected a {shape_text(a)} matrix; your answer is {shape_text(value)}.", note), note_code, None,
                      {"shape": shape_text(value), "expected_shape": shape_text(a)})
     ok = key.tol.accepts(value, a)
     details = {"entries": ok.tolist()}
     if ok.all():
         return Grade(1.0, with_note("Correct.", note), note_code, None, details)
+    if key.periodic and _wrapped_ok(key, value):
+        share, said = credited("angle-wrapped", credit)
+        return Grade(share, with_note(with_note("Correct (your angles differ from the key by multiples of 2π).", said), note),
+                     "angle-wrapped", None, details)
     for code, wrong, fb, cr in key.mistakes + key.implied:
         if wrong.shape == value.shape and key.tol.accepts(value, wrong).all():
-            return Grade(credit.get(code, cr), with_note(fb, note), code, None, details)
+            return _mistake(code, fb, cr, credit, note, details)
     if _is_rounded_key(value, a, ok):
-        return Grade(credit.get("insufficient-precision", 0.0),
-                     with_note(MISTAKE_CODES["insufficient-precision"], note), "insufficient-precision", None, details)
+        return _mistake("insufficient-precision", MISTAKE_CODES["insufficient-precision"], None, credit, note, details)
     columns = ok.all(axis=0)
     details["columns"] = columns.tolist()
     if key.partial == "entry":
@@ -190,7 +217,8 @@ def _grade_values(key, value, note, note_code, credit):
     if a.shape[1] > 1 and columns.any():
         wrong = [int(c) for c in np.flatnonzero(~columns)]
         fb = f"{fmt_cols(wrong).capitalize()} of your {'Jacobian' if key.kind == Kind.JACOBIAN else 'matrix'} {'is' if len(wrong) == 1 else 'are'} wrong; the others are right."
-        return Grade(score, with_note(fb, note), "wrong-columns", None, details | {"wrong_columns": wrong})
+        share, said = credited("wrong-columns", credit)
+        return Grade(max(score, share), with_note(with_note(fb, said), note), "wrong-columns", None, details | {"wrong_columns": wrong})
     right = int(ok.sum())
     fb = "Not correct." + (f" {right} of {ok.size} entries match." if ok.size > 1 and right else "")
     return Grade(score, with_note(fb, note), note_code, None, details)

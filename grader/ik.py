@@ -21,7 +21,7 @@ import numpy as np
 from .. import reference as ref
 from ..problems.model import MISTAKE_CODES, IKCheck
 from ..problems.tolerance import ToleranceMode
-from .results import Grade, fmt_cols, shape_text, with_note
+from .results import Grade, credited, fmt_cols, shape_text, with_note
 
 TWO_PI = 2 * pi
 
@@ -124,17 +124,17 @@ def grade_ik(key, value, note, note_code, credit):
         kind, _, wrapped = found
         if kind == "key" and not wrapped:
             return Grade(1.0, with_note("Correct.", note), note_code, None, details)
-        if kind == "key":
-            return Grade(credit.get("angle-wrapped", 1.0), with_note("Correct (your angles differ from the key by multiples of 2π).", note),
-                         "angle-wrapped", None, details)
-        return Grade(credit.get("other-ik-branch", 1.0),
-                     with_note("Correct: your joint angles reach the target (a different solution from the key's).", note),
-                     "other-ik-branch", None, details)
+        code, fb = (("angle-wrapped", "Correct (your angles differ from the key by multiples of 2π).") if kind == "key" else
+                    ("other-ik-branch", "Correct: your joint angles reach the target (a different solution from the key's)."))
+        share, said = credited(code, credit)
+        return Grade(share, with_note(with_note(fb, said), note), code, None, details)
     if _looks_like_degrees(theta, chk.revolute) and match(key, _as_radians(theta, np.array(chk.revolute)), key.answer) is not None:
-        return Grade(credit.get("degrees", 0.0), MISTAKE_CODES["degrees"], "degrees", None, details)
+        share, said = credited("degrees", credit)
+        return Grade(share, with_note(MISTAKE_CODES["degrees"], said), "degrees", None, details)
     for code, wrong, fb, cr in key.mistakes:
         if wrong.shape == value.shape and key.tol.accepts(value, wrong).all():
-            return Grade(credit.get(code, cr), fb, code, None, details)
+            share, said = credited(code, credit, cr)
+            return Grade(share, with_note(fb, said), code, None, details)
     return Grade(0.0, with_note(f"These joint values do not solve the problem to the stated tolerance: forward kinematics puts "
                                 f"the tool {p_err:.3g} from the target position and {w_err:.3g} rad from its orientation.", note),
                  note_code, None, details)
@@ -158,7 +158,7 @@ def _set_result(key, value):
     return found, others, bad, dup
 
 
-def grade_ik_set(key, value, note):
+def grade_ik_set(key, value, note, credit=None):
     """All solutions, one per column, matched as a set."""
     chk = key.check
     n = chk.n
@@ -192,7 +192,8 @@ def grade_ik_set(key, value, note):
         rad = np.vstack([_as_radians(value[:, c], np.array(chk.revolute)) for c in range(value.shape[1])]).T
         rfound, rothers, rbad, _ = _set_result(key, rad)
         if len(rfound) + len(rothers) - len(rbad) > good - len(bad):
-            return Grade(0.0, MISTAKE_CODES["degrees"], "degrees", None, details)
+            share, said = credited("degrees", credit or {})
+            return Grade(share, with_note(MISTAKE_CODES["degrees"], said), "degrees", None, details)
     if good == expected and not bad:
         return Grade(1.0, with_note("Correct: all solutions.", note), diagnosis, None, details)
     parts = [f"You found {good} of the {expected} solutions."]

@@ -5,7 +5,7 @@ Accepted forms (the result is always a 2-D float array):
 - PrairieLearn / Python lists and JSON: ``[[0.1], [0.2]]``, ``[[1, 2], [3, 4]]``; a flat
   ``[0.1, 0.2]`` is one row (1×2), as in PrairieLearn.
 - MATLAB: ``[0.1; 0.2]`` (a column), ``[1 2; 3 4]``, commas or spaces between entries; rows may also
-  be on separate lines, as MATLAB reads them.
+  be on separate lines, as MATLAB reads them; a trailing ``'`` (or ``.'``) transposes, so ``[1 2 3]'`` is a column.
 - numpy: ``array([[1, 2]])``, ``np.array(...)``, numpy's printed form ``[[1. 2.]\n [3. 4.]]``; or an
   array-like object passed directly.
 - plain rows: lines of numbers separated by spaces or commas.
@@ -302,6 +302,8 @@ def parse_matrix(submission) -> Parsed:
     [[1.0, -2.0], [2.0, 4.0]]
     >>> parse_matrix("[0.1, 0.2]").value.shape   # one bracket pair: a row, as PrairieLearn reads it
     (1, 2)
+    >>> parse_matrix("[-4 -3 0]'").value.shape   # MATLAB's transpose
+    (3, 1)
     """
     if not isinstance(submission, str):
         return _parse_array(submission)
@@ -324,6 +326,9 @@ def parse_matrix(submission) -> Parsed:
             raise FormatError("a closing bracket has no opening bracket")
     if depth != 0:
         raise FormatError("a bracket is not closed")
+    body = text[:-2] if text.endswith(".'") else text[:-1] if text.endswith("'") else None
+    if body is not None and re.fullmatch(r"\[[^\[\]]*\]", body.rstrip()):
+        return Parsed(parse_matrix(body).value.T, "matlab")  # MATLAB's transpose: [1 2 3]' is a column
     fast = _fast_plain(text)
     if fast is not None:
         return fast

@@ -50,6 +50,28 @@ def with_note(text, note):
     return f"{text} {note}" if note else text
 
 
+def credited(code: str, credit: dict, own: float | None = None) -> tuple:
+    """(share, the sentence that says where it came from) for the diagnosis ``code``.
+
+    ``credit`` is the course's (a part's policy, and any credit the caller passed); ``own`` is
+    what a named mistake itself carries (else the diagnosis's default). Only a share the course set is said ("transposed: 50% of the
+    part's points, as the course set."), so a student sees why a named mistake still earned points.
+
+    Examples
+    --------
+    >>> credited("transposed", {"transposed": 0.5})
+    (0.5, "(transposed: 50% of the part's points, as the course set.)")
+    >>> credited("other-ik-branch", {})
+    (1.0, '')
+    """
+    from ..problems.diagnoses import DEFAULT_CREDIT
+
+    if code in credit:
+        share = float(credit[code])
+        return share, f"({code}: {share * 100:g}% of the part's points, as the course set.)" if share > 0 else ""
+    return (float(own), "") if own is not None else (DEFAULT_CREDIT.get(code, 0.0), "")
+
+
 #: The one wording of a part left blank, in every product.
 NO_ANSWER = "No answer was given."
 

@@ -1,6 +1,6 @@
 """The commands over the library itself: ``list``, ``generate``, ``fairness`` and ``grade-answers``.
 
-    kinegrade list [--json]                                  the problem types, their options and defaults
+    kinegrade list [--json] [--diagnoses]                    the problem types (their options and defaults), or the diagnoses
     kinegrade generate TYPE --seed N [--count K] [--option KEY=VALUE] [--json]
     kinegrade fairness [TYPE ...] [--seeds N] [--option KEY=VALUE]
     kinegrade grade-answers KEY.json ANSWERS.json [--csv OUT]
@@ -12,8 +12,10 @@ import json
 
 
 def register(commands) -> None:
-    p = commands.add("list", "the problem types, one line each", _list)
+    p = commands.add("list", "the problem types, one line each (or the diagnoses the grader gives)", _list)
     p.add_argument("--json", action="store_true", help="with titles, topics and options")
+    p.add_argument("--diagnoses", action="store_true",
+                   help="the diagnoses the grader gives, the names a spec's [grading] credit table takes")
 
     p = commands.add("generate", "variants of one problem type", _generate)
     p.add_argument("type", metavar="TYPE")
@@ -51,6 +53,17 @@ def option_value(type_id, text):
 
 def _list(args):
     from .problems import problem_type, types
+    from .problems.diagnoses import DEFAULT_CREDIT, MISTAKE_CODES
+
+    if args.diagnoses:
+        rows = [{"code": code, "default_credit": DEFAULT_CREDIT.get(code, 0.0), "feedback": fb} for code, fb in MISTAKE_CODES.items()]
+        if args.json:
+            print(json.dumps(rows, indent=2, ensure_ascii=False))
+        else:
+            width = max(len(r["code"]) for r in rows)
+            for r in rows:
+                print(f"{r['code']:<{width}}  {r['default_credit'] * 100:>3g}%  {r['feedback']}")
+        return 0
 
     rows = []
     for t in types():

@@ -17,6 +17,7 @@ from enum import StrEnum
 
 import numpy as np
 
+from .diagnoses import DEFAULT_CREDIT, MISTAKE_CODES, check_credit
 from .plain import array2d, plain
 from .robots import Robot
 from .tolerance import Tolerance, ToleranceMode
@@ -61,27 +62,6 @@ class Frame(StrEnum):
 
     SPACE = "space"
     BODY = "body"
-
-
-#: The mistake codes the grader knows, each with its default feedback.
-MISTAKE_CODES = {
-    "twist-order-swapped": "Your rows are ordered [v; ω] (linear part first); the question uses [ω; v] (angular part first), or the other way round.",
-    "space-body-swapped": "This is the body-frame answer; the question asks for the space frame (or the other way round).",
-    "transposed": "Your matrix is the transpose of the answer.",
-    "inverse": "Your transform is the inverse of the answer (T⁻¹ instead of T).",
-    "degrees": "These angles look like degrees; the question expects radians.",
-    "sign-flipped": "Your answer has the opposite sign: check the direction of the axis or of the rotation.",
-    "product-order": "The exponentials are multiplied in the wrong order.",
-    "missing-home": "The home pose M is missing from your product of exponentials.",
-    "row-vector": "You typed a row; the answer is a column vector, typed [[a], [b], ...] or [a; b; ...].",
-    "dh-convention-swapped": "This is the answer for the other DH convention (standard vs modified/Craig).",
-    "geometric-vs-space-jacobian": "This is the geometric Jacobian [v; ω] at the tool; the question asks for the space Jacobian [ω; v] (or the other way round).",
-    "wrong-columns": "Some columns of your Jacobian are wrong.",
-    "insufficient-precision": "Your answer is close but not within the tolerance: give more digits.",
-    "other-ik-branch": "This is a valid solution, on another branch than the one asked for.",
-    "angle-wrapped": "Your angles differ from the answer by multiples of 2π.",
-    "first-iterate": "These are the angles after the first Newton–Raphson step; the question asks for the angles the method converges to.",
-}
 
 
 @dataclass(frozen=True)
@@ -234,6 +214,11 @@ class Part:
         For ``Kind.CHOICE``: the options, each with the number printed beside it.
     partial : str
         Partial credit: ``"none"``, per ``"column"`` or per ``"entry"``.
+    credit : dict
+        The share of the points each diagnosis earns, as the course set it (mistake code → share in [0, 1]);
+        a diagnosis not named earns its :data:`DEFAULT_CREDIT` (nothing, for most).
+    periodic : tuple of bool
+        Which rows are joint angles, right modulo 2π (``angle-wrapped``), for a vector that is not an IK answer.
     """
 
     name: str
@@ -247,6 +232,8 @@ class Part:
     shape_policy: str = "feedback"
     choices: tuple = ()
     partial: str = "none"
+    credit: dict = field(default_factory=dict)
+    periodic: tuple = ()
 
     def __post_init__(self):
         try:
@@ -271,13 +258,22 @@ class Part:
                 raise ValueError(f"answer: a choice part's answer is the number of one of its choices {numbers}; got {self.answer.tolist()}")
         elif choices:
             raise ValueError(f"choices: only choice parts have choices; {self.name} is a {self.kind.value}")
+        object.__setattr__(self, "credit", check_credit("credit", self.credit))
+        object.__setattr__(self, "periodic", tuple(bool(x) for x in self.periodic))
+        if self.periodic and (len(self.periodic) != self.answer.shape[0] or self.answer.shape[1] != 1):
+            raise ValueError(f"periodic: expected one flag per row of a column answer ({self.answer.shape[0]}); "
+                             f"got {len(self.periodic)}")
+
+    def credit_for(self, code: str) -> float:
+        """The share of the points the diagnosis ``code`` earns (the course's, else the default)."""
+        return self.credit.get(code, DEFAULT_CREDIT.get(code, 0.0))
 
     def choice(self, number) -> Choice | None:
         """The choice printed with ``number``, or None."""
         return next((c for c in self.choices if c.number == number), None)
 
     def to_dict(self) -> dict:
-        return {
+        d = {
             "name": self.name,
             "prompt": self.prompt,
             "kind": self.kind.value,
@@ -290,6 +286,11 @@ class Part:
             "choices": [c.to_dict() for c in self.choices],
             "partial": self.partial,
         }
+        if self.credit:  # written only when set, so a part without a course policy keeps its bytes
+            d["credit"] = dict(sorted(self.credit.items()))
+        if self.periodic:
+            d["periodic"] = list(self.periodic)
+        return d
 
     @classmethod
     def from_dict(cls, d: dict) -> "Part":
@@ -298,7 +299,8 @@ class Part:
             d["name"], d["prompt"], Kind(d["kind"]), np.array(d["answer"], dtype=float),
             Tolerance.from_dict(d["tolerance"]), tuple(Mistake.from_dict(m) for m in d["mistakes"]),
             float(d["points"]), check, d.get("shape_policy", "feedback"),
-            tuple(Choice.from_dict(c) for c in d.get("choices", ())), d.get("partial", "none"),
+            tuple(Choice.from_dict(c) for c in d.get("choices", ())), d.get("partial", "none"), dict(d.get("credit", {})),
+            tuple(d.get("periodic", ())),
         )
 
 

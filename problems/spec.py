@@ -11,6 +11,10 @@
     title = "Space Jacobian"            # optional
     [problems.options]                  # optional, per type
     joints = "RRPR"
+    [problems.grading]                  # optional: the course's policy for this problem (over a top [grading])
+    credit = { transposed = 0.5 }       # the share of a part's points a named mistake earns
+    tolerance = { sigfig = 3 }          # or { rtol, atol }, { decdig }, per part { J_s = { sigfig = 3 } }
+    parts = { J_s = 10 }                # points per part (they add up to the problem's points)
     [prairielearn]                      # optional: how the assessment appears in PrairieLearn
     type = "Homework"                   # or "Exam"
     set = "Homework"                    # the assessment set (default: the type)
@@ -38,15 +42,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .instance import Instance
+from .policy import GradingPolicy, policy_from_table
 from .registry import generate, problem_type, resolve_options
 
-TOP_KEYS = {"title", "id", "course", "secret", "secret_file", "secret_env", "problems", "prairielearn", "paper"}
+TOP_KEYS = {"title", "id", "course", "secret", "secret_file", "secret_env", "problems", "prairielearn", "paper", "grading"}
 PAPER_KEYS = {"page_break", "working_space"}
 #: Paper defaults: problems flow (a midterm), working space sized by each part's answer.
 PAPER_DEFAULTS = {"page_break": "none", "working_space": "auto"}
 PL_KEYS = {"type", "set", "number", "course_instance", "release", "due"}
 _DATE = re.compile(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\Z")
-PROBLEM_KEYS = {"type", "points", "title", "options", "id", "working_space", "workspace"}
+PROBLEM_KEYS = {"type", "points", "title", "options", "id", "working_space", "workspace", "grading"}
 
 
 @dataclass(frozen=True)
@@ -60,10 +65,11 @@ class ProblemSpec:
     options: dict
     working_space: float | None = None  # cm of room for working before each answer box on paper (None: the spec's)
     workspace: bool = False  # PrairieLearn: a Jupyter workspace question
+    grading: GradingPolicy = field(default_factory=GradingPolicy)  # the course's credit, tolerances and part points
 
     def instance(self, seed: int) -> Instance:
-        """The variant drawn from ``seed``, worth this problem's points (shared among its parts as every output shares them)."""
-        return generate(self.type, seed, **self.options).with_points(self.points)
+        """The variant drawn from ``seed``, worth this problem's points, under its grading policy (as every output takes it)."""
+        return self.grading.apply(generate(self.type, seed, **self.options), self.points)
 
 
 @dataclass(frozen=True)
@@ -147,6 +153,7 @@ def spec_from_dict(data: dict, base_dir=".") -> Spec:
     items = data.get("problems")
     if not isinstance(items, list) or not items:
         raise ValueError("spec: 'problems' must be a non-empty list of [[problems]] tables")
+    top_policy = policy_from_table("spec: grading", data.get("grading", {}))
     problems, ids = [], set()
     for k, item in enumerate(items):
         where = f"problems[{k}]"
@@ -193,8 +200,12 @@ def spec_from_dict(data: dict, base_dir=".") -> Spec:
         if not isinstance(workspace, bool):
             raise ValueError(f"spec: {where}.workspace must be true or false (a PrairieLearn Jupyter workspace question); "
                              f"got {workspace!r}")
+        policy = top_policy.over(policy_from_table(f"spec: {where}.grading", item.get("grading", {})))
+        if set(policy.tolerance) - {"*"} or policy.parts:  # part names: the type's, as a variant has them
+            names = [q.name for q in generate(type_id, 0, **options).parts]
+            policy.check_parts(f"spec: {where}.grading", names, float(points))
         problems.append(ProblemSpec(pid, type_id, float(points), str(item.get("title", pt.title)), options,
-                                    None if space is None else float(space), workspace))
+                                    None if space is None else float(space), workspace, policy))
     return Spec(title.strip(), course, tuple(problems), secret, assignment, "id" in data, _prairielearn(data.get("prairielearn", {})),
                 _paper(data.get("paper", {})))
 

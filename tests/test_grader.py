@@ -196,7 +196,11 @@ def _cases():
     dh = _inst("dh-fk", 3).part("T_0n")
     tw = _inst("adjoint-twist", 3).part("V_s")
     ik = _inst("ik-numerical", 3).part("theta")
+    axes = _inst("manipulability", 3).part("axes")
+    wrench = _inst("wrench-transform", 3).part("F_a")
     return {
+        "order-reversed": (axes, axes.answer[::-1]),
+        "wrench-as-twist": (wrench, _named(wrench, "wrench-as-twist")),
         "twist-order-swapped": (tw, np.vstack([tw.answer[3:], tw.answer[:3]])),
         "space-body-swapped": (js, _named(js, "space-body-swapped")),
         "transposed": (js, js.answer.T),
@@ -310,6 +314,63 @@ def test_configurable_credit_per_mistake():
     assert grade(part, _sub(wrong), credit={"space-body-swapped": 0.25}).score == 0.25
     p = Part("J", "?", "jacobian", part.answer, part.tolerance, (Mistake("space-body-swapped", wrong, credit=0.5),))
     assert grade(p, _sub(wrong)).score == 0.5
+
+
+def test_diagnoses_a_course_meets():
+    """Found tried as students would type them (issue 28): each built mistake has its name."""
+    # a wrench mapped with [Ad_Tab] as a twist is, instead of [Ad_Tba]^T
+    inst = _inst("wrench-transform", 5)
+    T_ab = np.linalg.inv(np.array(inst.given["T_ba"]))
+    from kinegrade import reference as ref
+
+    g = grade(inst.part("F_a"), _sub(ref.adjoint(T_ab) @ np.array(inst.given["F_b"])))
+    assert g.diagnosis == "wrench-as-twist" and g.score == 0
+    # manipulability semi-axes given shortest first
+    axes = _inst("manipulability", 7).part("axes")
+    assert grade(axes, _sub(axes.answer[::-1])).diagnosis == "order-reversed"
+    # a Newton–Raphson first iterate off by 2π in one joint: the same angles
+    inst = next(i for i in (_inst("ik-numerical", s) for s in range(20)) if any(i.part("theta1").periodic))
+    th1 = inst.part("theta1")
+    wrapped = th1.answer.copy()
+    wrapped[th1.periodic.index(True), 0] += 2 * np.pi
+    g = grade(th1, _sub(wrapped))
+    assert g.diagnosis == "angle-wrapped" and g.score == 1
+    assert grade(th1, _sub(wrapped), credit={"angle-wrapped": 0.5}).score == 0.5
+    # a torque's sign: the force's direction, not "the axis or the rotation"
+    tau = _inst("static-torques", 2).part("tau")
+    g = grade(tau, _sub(-tau.answer))
+    assert g.diagnosis == "sign-flipped" and "force" in g.feedback and "rotation" not in g.feedback
+    # MATLAB students type columns with a transpose
+    tw = _inst("adjoint-twist", 3).part("V_s")
+    assert grade(tw, "[" + " ".join(f"{x:.6f}" for x in tw.answer.ravel()) + "]'").score == 1
+
+
+def test_an_all_zero_answer_is_not_insufficient_precision():
+    """The key rounded to whole numbers when every entry is below 0.5 is all zeros: no digit of it is right."""
+    p = Part("v", "?", "vector", [[0.21], [-0.34], [0.12]], Tolerance("relabs", 1e-2, 5e-3))
+    g = grade(p, "[0; 0; 0]")
+    assert g.diagnosis is None and "more digits" not in g.feedback and g.score == 0
+    assert grade(p, "[0.2; -0.3; 0.1]").diagnosis == "insufficient-precision"  # a digit of each is right: more digits
+
+
+def test_the_course_sets_what_a_diagnosis_earns_and_the_feedback_says_so():
+    js = _inst("jacobian-space", 3, joints="RRPRRR").part("J_s")
+    from dataclasses import replace
+
+    policy = replace(js, credit={"transposed": 0.5, "sign-flipped": 0.25})
+    g = grade(policy, _sub(js.answer.T))
+    assert g.score == 0.5 and g.diagnosis == "transposed"
+    assert "transposed: 50% of the part's points, as the course set." in g.feedback
+    assert grade(policy, _sub(-js.answer)).score == 0.25
+    assert grade(policy, _sub(js.answer.T), credit={"transposed": 0.0}).score == 0  # the call's credit comes last
+    assert grade(js, _sub(js.answer.T)).score == 0 and "course" not in grade(js, _sub(js.answer.T)).feedback
+    tw = replace(_inst("adjoint-twist", 3).part("V_s"), credit={"row-vector": 0.5})
+    g = grade(tw, _sub(tw.answer.T))
+    assert g.score == 0.5 and g.diagnosis == "row-vector"
+    with pytest.raises(ValueError, match=r"credit.transposd: not a diagnosis the grader gives"):
+        replace(js, credit={"transposd": 0.5})
+    with pytest.raises(ValueError, match=r"credit.transposed: expected a share of the part's points from 0 to 1; got 2"):
+        replace(js, credit={"transposed": 2})
 
 
 def test_every_code_has_a_test():

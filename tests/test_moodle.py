@@ -89,12 +89,17 @@ def test_every_blank_is_the_key_with_the_stated_tolerance(demo):
         _, questions = next(cats)
         for v, q in enumerate(questions, start=1):
             inst = _key_instance(spec, k, v)
-            markers = MARKER.findall(q.find("questiontext/text").text)
-            assert len(markers) == sum(p.answer.size for p in inst.parts), (k, v)
+            text = q.find("questiontext/text").text
+            markers = MARKER.findall(text)
+            # a transform's constant bottom row [0, 0, 0, 1] is printed, not asked (it would be points for nothing)
+            asked = {p.name: p.answer[:3] if p.kind == Kind.TRANSFORM else p.answer for p in inst.parts}
+            assert len(markers) == sum(a.size for a in asked.values()), (k, v)
+            if any(p.kind == Kind.TRANSFORM for p in inst.parts):
+                assert ">0</td>" in text and ">1</td>" in text
             it = iter(markers)
             weight_of = {}
             for part in inst.parts:
-                key = part.answer
+                key = asked[part.name]
                 got = [next(it) for _ in range(key.size)]
                 weight_of[part.name] = sum(int(w) for w, _, _ in got)
                 if part.kind == Kind.CHOICE:
@@ -124,6 +129,8 @@ def test_every_blank_is_the_key_with_the_stated_tolerance(demo):
                 if part.kind == Kind.COUNT:
                     continue
                 inside = np.array([x + 0.9 * tol for x, tol in values]).reshape(key.shape)
+                if part.kind == Kind.TRANSFORM:
+                    inside = np.vstack([inside, part.answer[3:]])
                 assert grade(part, inside).score == 1.0, (k, v, part.name)
                 outside = inside.copy()
                 outside.flat[0] = values[0][0] + 1.1 * values[0][1] + 1e-9

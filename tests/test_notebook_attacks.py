@@ -293,11 +293,15 @@ def test_resume_retries_grader_errors_and_rows_of_another_key(batch, tmp_path):
     out.mkdir()
     digest = key_digest(batch["paths"]["key"])
     fake = [StudentResult("honest1", Status.GRADER_ERROR, "RuntimeError: boom", max=6.0, sandbox="bwrap", key=digest),
-            StudentResult("honest2", Status.OK, max=6.0, key="another-key")]
+            StudentResult("honest2", Status.OK, max=6.0, key="another-key", policy="an-older-policy")]
     (out / "results.jsonl").write_text("".join(r.to_json() + "\n" for r in fake))
     r = grade_notebooks(subs, batch["paths"]["key"], out, jobs=2, timeout=40, cell_timeout=4, progress=False)
     rows = {x.student: x for x in r["rows"]}
     assert rows["honest1"].total == 6 and rows["honest2"].total == 6 and r["graded"] == 2
+    # the key records the grading policy it was made under; a row graded under another is graded again and says so
+    key = json.loads((batch["paths"]["key"] / "key.json").read_text())
+    assert rows["honest2"].policy == key["policy"] and any("grading policy" in n for n in rows["honest2"].notes)
+    assert not any("grading policy" in n for n in rows["honest1"].notes)
 
 
 def test_terminal_output_escapes_file_names(batch, tmp_path, capsys):

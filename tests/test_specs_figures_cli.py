@@ -250,6 +250,28 @@ def test_figures_of_a_configuration_show_it():
     assert statics.figure.force is not None and "F" in [lab.text for lab in scene(statics.figure).labels]
 
 
+def test_the_readme_grading_example_is_a_valid_spec():
+    import tomllib
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    block = re.search(r"```toml\n(\[grading\].*?)```", readme, re.S).group(1)
+    spec = spec_from_dict(tomllib.loads('title = "x"\nsecret = "readme-secret-1"\n' + block))
+    inst = spec.problems[0].instance(3)
+    assert [q.points for q in inst.parts] == [6.0, 4.0]
+    assert inst.parts[0].credit == {"transposed": 0.0, "degrees": 0.5, "twist-order-swapped": 0.5, "space-body-swapped": 0.25}
+    assert inst.parts[0].tolerance.words() == "within 2% or ±0.01"
+    for bad, said in [({"credit": {"transposd": 1}}, r"grading.credit.transposd: not a diagnosis"),
+                      ({"credit": {"transposed": -0.5}}, r"grading.credit.transposed: expected a share .* from 0 to 1; got -0.5"),
+                      ({"tolerance": {"sigfig": 3, "atol": 1}}, r"grading.tolerance: give rtol and atol, or sigfig, or decdig"),
+                      ({"tolerance": {"digits": 3}}, r"grading.tolerance.digits: not a tolerance"),
+                      ({"parts": {"V_s": 6, "V_b": 3}}, r"problems\[0\].grading.parts: the parts' points add up to 9; the problem's points are 10"),
+                      ({"parts": {"V_s": 6, "V_c": 4}}, r"problems\[0\].grading: 'V_c' is not a part of this problem")]:
+        with pytest.raises(ValueError, match=said):
+            spec_from_dict({"title": "x", "secret": "readme-secret-1",
+                            "problems": [{"type": "twist-from-rates", "points": 10, "grading": bad}]})
+
+
 def test_a_figure_holds_the_robot_and_draws_it_with_the_robots_own_kinematics():
     from kinegrade.problems.figures import geometry
     from kinegrade.problems.model import Figure

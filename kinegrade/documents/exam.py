@@ -70,16 +70,18 @@ def answer_box(slot, tag: str = "") -> str:
 
 def _part(sheet, part, body, space=0.0) -> dict:
     return {"tag": sheet.label(part), "points": part.points, "prompt": inline_latex(part.body),
+            "graded": text(f"graded {part.graded}") if part.graded else "",
             "choices": [{"number": c.number, "text": text(c.text)} for c in part.choices], "body": body,
             "space": f"{space:g}cm" if space else ""}
 
 
 def _problem(sheet, figure, parts, steps="") -> dict:
     return {"number": sheet.number, "title": text(sheet.title), "points": sheet.points,
-            "statement": markdown_latex(sheet.statement), "figure": figure, "parts": parts, "steps": steps}
+            "statement": markdown_latex(sheet.statement), "figure": figure, "parts": parts, "steps": steps,
+            "credit": text(f"Credit for named mistakes, as the course set it: {sheet.credit}.") if sheet.credit and steps else ""}
 
 
-def exam_problem(view: StudentView, number: int, title: str, figure: dict | None, space=None) -> dict:
+def exam_problem(view: StudentView, number: int, title: str, figure: dict | None, space=None, policy=None) -> dict:
     """One exam problem's data for the template: statement, figure, working space and answer boxes; no key.
 
     ``figure``: its page in a PDF of figures, ``{"file": ..., "page": ...}`` (see :func:`figure_pages`).
@@ -87,14 +89,14 @@ def exam_problem(view: StudentView, number: int, title: str, figure: dict | None
     """
     if not isinstance(view, StudentView):
         raise TypeError("exam_problem takes a StudentView: the exam is built from the student view only")
-    sheet = problem_sheet(view, number, title)
+    sheet = problem_sheet(view, number, title, policy)
     return _problem(sheet, figure, [_part(sheet, p, answer_box(p.slot, sheet.label(p)), working_space(p.slot, space))
                                     for p in sheet.parts])
 
 
-def key_problem(kv: KeyView, number: int, title: str, figure: dict | None) -> dict:
+def key_problem(kv: KeyView, number: int, title: str, figure: dict | None, policy=None) -> dict:
     """One key problem's data: the statement, each part's answer, and the worked steps."""
-    sheet = problem_sheet(kv, number, title)
+    sheet = problem_sheet(kv, number, title, policy)
     parts = [_part(sheet, p, fit(f"{p.symbol} = {answer_latex(p.answer)}")) for p in sheet.parts]
     return _problem(sheet, figure, parts, steps_latex(sheet.steps))
 
@@ -153,9 +155,10 @@ def write_exam(spec: Spec, versions: int, out_dir, pdf=True, progress=False, job
             figures = figure_pages([i.figure for i in instances], vdir / "figures.pdf", vdir)
             for k, inst in enumerate(instances, 1):
                 rows.append({"version": v, "problem": k, "id": spec.problems[k - 1].id, "type": inst.type, "seed": inst.seed})
-            exam = [exam_problem(i.student_view(), k, p.title, figures.get(k), space_asked(spec, k - 1))
+            exam = [exam_problem(i.student_view(), k, p.title, figures.get(k), space_asked(spec, k - 1), p.grading)
                     for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
-            key = [key_problem(i.key_view(), k, p.title, figures.get(k)) for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
+            key = [key_problem(i.key_view(), k, p.title, figures.get(k), p.grading)
+                   for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
             for name, problems, is_key in (("exam", exam, False), ("key", key, True)):
                 tex = vdir / f"{name}.tex"
                 total = sum(i.points for i in instances)

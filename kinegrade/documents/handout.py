@@ -59,7 +59,7 @@ def write_handouts(spec: Spec, students, out_dir, pdf: bool = True, jobs: int | 
                     atomic_write(out / pngs[k], render_figure(view.figure, "png"))
             pdfs = figure_pages([v.figure for v in views], out / "figures" / f"{sid}.pdf", out)
             atomic_write(out / f"{sid}.md", handout_markdown(spec, sid, views, pngs))
-            problems = [exam_problem(v, k, p.title, pdfs.get(k), space_asked(spec, k - 1))
+            problems = [exam_problem(v, k, p.title, pdfs.get(k), space_asked(spec, k - 1), p.grading)
                         for k, (v, p) in enumerate(zip(views, spec.problems), 1)]
             tex = out / f"{sid}.tex"
             atomic_write(tex, document_latex(spec, problems, f"Handout for {sid}", False, sum(v.points for v in views), cover=False))

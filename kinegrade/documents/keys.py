@@ -35,24 +35,26 @@ def key_html(spec: Spec, student: str, instances) -> str:
     """One student's key as a standalone HTML page (math as MathML)."""
     problems = []
     for k, (inst, p) in enumerate(zip(instances, spec.problems), 1):
-        sheet = problem_sheet(inst.key_view(), k, p.title)
+        sheet = problem_sheet(inst.key_view(), k, p.title, p.grading)
         parts = [{"label": Markup(mathml(part.symbol)), "points": part.points, "prompt": Markup(inline_html(part.prompt, mathml)),
-                  "choices": part.choices, "answer": Markup(mathml(f"{part.symbol} = {answer_latex(part.answer)}"))}
+                  "choices": part.choices, "answer": Markup(mathml(f"{part.symbol} = {answer_latex(part.answer)}")),
+                  "graded": f"graded {part.graded}" if part.graded else ""}
                  for part in sheet.parts]
         svg = render_svg(sheet.figure) if sheet.figure is not None else None
         problems.append({"number": k, "title": sheet.title, "points": sheet.points, "type": sheet.type, "seed": sheet.seed,
                          "statement": Markup(markdown_html(sheet.statement, mathml)), "figure": Markup(svg) if svg else None,
-                         "parts": parts, "steps": Markup(steps_html(sheet.steps, mathml))})
+                         "parts": parts, "steps": Markup(steps_html(sheet.steps, mathml)), "credit": sheet.credit})
     return render("html", "keys/key.html.j2", title=spec.title, student=student, css=_css(), problems=problems,
                   conventions=Markup(inline_html(CONVENTIONS, mathml)))
 
 
 def key_markdown(spec: Spec, student: str, instances) -> str:
-    return f"# {spec.title}: key for {student}\n\n" + "\n".join(instance_markdown(i, k, None) for k, i in enumerate(instances, 1))
+    return f"# {spec.title}: key for {student}\n\n" + "\n".join(instance_markdown(i, k, None, policy=p.grading)
+                                                                for k, (i, p) in enumerate(zip(instances, spec.problems), 1))
 
 
 def key_latex(spec: Spec, student: str, instances) -> str:
-    problems = [key_problem(i.key_view(), k, p.title, None) for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
+    problems = [key_problem(i.key_view(), k, p.title, None, p.grading) for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
     return document_latex(spec, problems, f"Answer key for {student}", True, sum(i.points for i in instances))
 
 

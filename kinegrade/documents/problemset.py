@@ -22,15 +22,16 @@ def _answer(p) -> str:
     return f"$${answer_latex(p)}$$ (typed `{typed(p.answer, 6)}`)" if p.answer.size > 1 else f"${answer_latex(p)}$"
 
 
-def instance_markdown(inst: Instance, number: int, figure: str | None, answers=True) -> str:
-    """One problem as Markdown: statement, figure, parts (with their numbered choices), and the key."""
-    sheet = problem_sheet(inst.key_view(), number)
+def instance_markdown(inst: Instance, number: int, figure: str | None, answers=True, policy=None) -> str:
+    """One problem as Markdown: statement, figure, parts (with their numbered choices), and the key (with what the
+    course's grading ``policy`` sets, if given)."""
+    sheet = problem_sheet(inst.key_view(), number, policy=policy)
     parts = [{"label": f"${p.symbol}$", "points": p.points, "prompt": inline_markdown(p.prompt), "choices": p.choices,
-              "answer": _answer(p.answer)} for p in sheet.parts]
+              "answer": _answer(p.answer) + (f" (graded {p.graded})" if p.graded else "")} for p in sheet.parts]
     return render("markdown", "problemset/problem.md.j2", number=number, title=sheet.title, type=sheet.type, seed=sheet.seed,
                   points=f"{sheet.points} point{'' if sheet.points == '1' else 's'}", figure=figure,
                   figure_alt=sheet.figure_alt, statement=markdown_text(sheet.statement), parts=parts, answers=answers,
-                  steps=steps_markdown(sheet.steps))
+                  steps=steps_markdown(sheet.steps), credit=sheet.credit)
 
 
 def write_figures(inst: Instance, out_dir: Path, stem: str):

@@ -22,4 +22,7 @@ def _export(args):
           f"({args.variants} variant(s) each); import it in Moodle under Question bank > Import > Moodle XML format")
     for k, type_id, reason in r.skipped:
         print(f"left out problem {k} ({type_id}): {reason}")
+    for k, type_id, codes in r.unexpressed:
+        print(f"note: problem {k} ({type_id}): Moodle marks each blank on its own, so the course's credit for "
+              f"{', '.join(codes)} cannot be given there (such an answer earns only the blanks it gets right)")
     return 0

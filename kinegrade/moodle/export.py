@@ -74,9 +74,31 @@ def unsupported(part) -> str | None:
     return None
 
 
+def asked(part) -> np.ndarray:
+    """Which entries of a part are blanks: all but a transform's constant bottom row [0, 0, 0, 1], which is printed
+    (a blank for it would give a quarter of the part for nothing).
+
+    Examples
+    --------
+    >>> from kinegrade.problems.model import Part
+    >>> int(asked(Part("T", "?", "transform", np.eye(4) + np.diag([0, 0, 0, 0.0]))).sum())
+    12
+    """
+    mask = np.ones(part.answer.shape, bool)
+    if part.kind == Kind.TRANSFORM and part.answer.shape == (4, 4):
+        mask[3] = False
+    return mask
+
+
 def _weights(parts) -> list:
-    """Integer Cloze weights per entry of each part, in proportion to the part's points over its entries."""
-    return integer_weights([Fraction(str(p.points)) / max(1, p.answer.size) for p in parts])
+    """Integer Cloze weights per blank of each part, in proportion to the part's points over its blanks."""
+    return integer_weights([Fraction(str(p.points)) / max(1, int(asked(p).sum())) for p in parts])
+
+
+def unexpressed(part) -> list:
+    """The course's credit a Cloze question cannot give: Moodle marks each blank on its own, so a whole
+    matrix answered as a named mistake (transposed, in degrees, ...) earns nothing for that mistake."""
+    return sorted(code for code, share in part.credit.items() if share > 0)
 
 
 def _numerical(weight: int, value: float, tol: float) -> str:
@@ -94,8 +116,10 @@ def _blank(part, slot, weight: int) -> str:
         return _numerical(weight, float(round(key[0, 0])), 0.0)
     if slot.kind.is_number:
         return _numerical(weight, key[0, 0], float(slot.tolerance.bound(key[0, 0])))
+    blanks = asked(part)
     rows = "".join("<tr>" + "".join(f'<td style="padding:2px 4px">{_numerical(weight, v, float(slot.tolerance.bound(v)))}</td>'
-                                    for v in row) + "</tr>" for row in key)
+                                    if blanks[i, j] else f'<td style="padding:2px 4px;text-align:center">{number_text(v)}</td>'
+                                    for j, v in enumerate(row)) + "</tr>" for i, row in enumerate(key))
     return ('<table style="border-left:2px solid #333;border-right:2px solid #333;border-collapse:separate;'
             f'display:inline-table;vertical-align:middle"><tbody>{rows}</tbody></table>')
 
@@ -132,12 +156,14 @@ def _clean(title: str) -> str:
 
 @dataclass(frozen=True)
 class MoodleReport:
-    """What :func:`write_moodle` wrote: the file, the categories, the questions and the problems left out."""
+    """What :func:`write_moodle` wrote: the file, the categories, the questions, the problems left out, and
+    the course's credit for named mistakes that Cloze cannot give, as (problem number, type, codes)."""
 
     out: Path
     categories: int
     questions: int
     skipped: tuple
+    unexpressed: tuple = ()
 
 
 def quiz_xml(spec: Spec, variants: int) -> tuple:
@@ -181,10 +207,13 @@ def write_moodle(spec: Spec, variants: int, out) -> MoodleReport:
     if out.suffix.lower() != ".xml":
         raise ValueError(f"--out: expected a file name ending in .xml (Moodle XML); got {str(out)!r}")
     text, skipped = quiz_xml(spec, variants)
+    lost = tuple((k + 1, p.type, codes) for k, p in enumerate(spec.problems)
+                 if (codes := sorted({c for q in quiz_instance(spec, k, 1).parts for c in unexpressed(q)}))
+                 and not any(k + 1 == s[0] for s in skipped))
     if len(skipped) == len(spec.problems):
         raise ValueError("spec: no problem can be a Moodle Cloze question: " + "; ".join(
             f"problem {k} ({t}): {r}" for k, t, r in skipped))
     out.parent.mkdir(parents=True, exist_ok=True)
     atomic_write(out, text, mode=0o600)  # it holds every variant's answers
     n = len(spec.problems) - len(skipped)
-    return MoodleReport(out, n, n * variants, skipped)
+    return MoodleReport(out, n, n * variants, skipped, lost)

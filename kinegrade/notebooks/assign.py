@@ -115,7 +115,14 @@ def key_record(spec: Spec, students, entries, roster_rows=None) -> dict:
     return {"assignment": spec.slug, "title": spec.title, "roster": list(students), "roster_fields": fields,
             "roster_columns": {sid: {c: rows.get(sid, {}).get(c, "") for c in fields} for sid in students},
             "students": {sid: entries[sid] for sid in students},
-            "problems": [{"id": p.id, "type": p.type, "title": p.title, "points": p.points} for p in spec.problems]}
+            "problems": [{"id": p.id, "type": p.type, "title": p.title, "points": p.points, "grading": p.grading.to_dict()}
+                         for p in spec.problems],
+            "policy": policy_digest(spec)}
+
+
+def policy_digest(spec: Spec) -> str:
+    """A digest of the course's grading policy over the whole assignment: what the key was made under."""
+    return hashlib.sha256("|".join(f"{p.id}:{p.points}:{p.grading.digest}" for p in spec.problems).encode()).hexdigest()[:12]
 
 
 def example_secrets() -> set:

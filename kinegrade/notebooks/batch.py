@@ -45,6 +45,7 @@ class GradingConfig:
     kernel: KernelSpec
     key_digest: str
     fingerprints: dict = field(default_factory=dict)
+    policy: str = ""  # the digest of the grading policy the key was made under
     title: str = ""
     spare: bool = False  # a process-pool batch: each worker keeps the next kernel started ahead (fresh for each student)
 
@@ -110,7 +111,7 @@ def grade_submission(job: Job) -> tuple:
     """Run and grade one notebook: ``(StudentResult, feedback HTML, feedback Markdown)``, whatever the notebook does."""
     started = time.monotonic()
     config = job.config
-    base = {"student": job.student, "sandbox": config.kernel.sandbox, "key": config.key_digest}
+    base = {"student": job.student, "sandbox": config.kernel.sandbox, "key": config.key_digest, "policy": config.policy}
     notes = [job.note] if job.note else []
     nb, top = None, 0.0
     try:
@@ -230,6 +231,8 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
     if rerun and results_path.exists():
         results_path.unlink()
     redo = {s for s, r in done.items() if not _keep(r, digest) or (r.status == Status.MISSING and s in matches)}
+    policy = key.get("policy", "")
+    repoliced = {s for s in redo if done[s].key != digest and done[s].policy != policy and done[s].status != Status.MISSING}
     done = {s: r for s, r in done.items() if s not in redo}
     atomic_write(results_path, "".join(r.to_json() + "\n" for r in done.values()))
     todo = [s for s in roster if s in matches and s not in done]
@@ -237,15 +240,18 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
     max_points = key_points(key)
     for sid in roster:
         if sid not in matches and sid not in done:
-            rows[sid] = StudentResult(sid, Status.MISSING, max=max_points, sandbox=kind, key=digest)
+            rows[sid] = StudentResult(sid, Status.MISSING, max=max_points, sandbox=kind, key=digest, policy=policy)
             _append(results_path, rows[sid])
     jobs = jobs or os.cpu_count() or 1
     # A zygote and kernels started ahead pay for themselves from about three notebooks per worker.
     warm = len(todo) >= 3 * jobs
     limits = Limits(cell_timeout=float(cell_timeout), total_timeout=float(timeout))
     config = GradingConfig(kernel=KernelSpec.of(kind, limits, {"ikin_api.py": ikin}, python, forked=warm), key_digest=digest,
-                           fingerprints=key_fingerprints(key), title=key.get("title", ""), spare=warm and not scheduler)
-    job_list = [Job(path=str(matches[s].path), student=s, entry=key["students"][s], config=config, note=matches[s].note)
+                           fingerprints=key_fingerprints(key), policy=policy, title=key.get("title", ""),
+                           spare=warm and not scheduler)
+    regraded = "graded again: the key's grading policy (credit, tolerances, part points) changed since the last grading"
+    job_list = [Job(path=str(matches[s].path), student=s, entry=key["students"][s], config=config,
+                    note="; ".join(n for n in (matches[s].note, regraded if s in repoliced else None) if n) or None)
                 for s in todo]
     with Progress("graded", len(job_list), progress and bool(job_list)) as bar:
         for job, outcome in map_unordered(grade_submission, job_list, jobs, scheduler=scheduler):

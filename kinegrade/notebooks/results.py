@@ -96,6 +96,8 @@ class StudentResult:
         The assignment's points.
     sandbox, key, kernel : str
         The sandbox kind, the digest of the key graded against, how the kernel started ("forked", "started").
+    policy : str
+        The digest of the grading policy the key was made under (credit, tolerances, part points).
     """
 
     student: str
@@ -108,6 +110,7 @@ class StudentResult:
     key: str = ""
     kernel: str = ""
     seconds: float = 0.0
+    policy: str = ""
 
     def __post_init__(self):
         object.__setattr__(self, "status", Status(self.status))
@@ -132,7 +135,8 @@ class StudentResult:
         """One line of results.jsonl."""
         body = {"format": FORMAT, "student": self.student, "status": self.status.value, "detail": self.detail,
                 "notes": list(self.notes), "parts": {v: p.to_dict() for v, p in self.parts.items()}, "total": self.total,
-                "max": self.max, "sandbox": self.sandbox, "key": self.key, "kernel": self.kernel, "seconds": self.seconds}
+                "max": self.max, "sandbox": self.sandbox, "key": self.key, "kernel": self.kernel, "seconds": self.seconds,
+                "policy": self.policy}
         return json.dumps(body, sort_keys=True, allow_nan=False)
 
     @classmethod
@@ -144,6 +148,7 @@ class StudentResult:
                 return None
             parts = {v: PartResult.from_dict(v, p) for v, p in d["parts"].items()}
             return cls(d["student"], Status(d["status"]), str(d["detail"]), tuple(str(n) for n in d["notes"]), parts,
-                       float(d["max"]), str(d["sandbox"]), str(d["key"]), str(d["kernel"]), float(d["seconds"]))
+                       float(d["max"]), str(d["sandbox"]), str(d["key"]), str(d["kernel"]), float(d["seconds"]),
+                       str(d.get("policy", "")))
         except (ValueError, KeyError, TypeError, AttributeError, RecursionError):
             return None

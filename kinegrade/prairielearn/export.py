@@ -41,7 +41,8 @@ RUNTIME = (
     "reference/dh.py", "reference/ik.py", "reference/poe.py", "reference/se3.py", "reference/statics.py",
     "reference/velocity.py",
     "problems/__init__.py", "problems/model.py", "problems/plain.py", "problems/tolerance.py", "problems/points.py", "problems/instance.py",
-    "problems/registry.py", "problems/options.py", "problems/text.py", "problems/steps.py",
+    "problems/diagnoses.py", "problems/policy.py", "problems/registry.py", "problems/options.py", "problems/text.py",
+    "problems/steps.py",
     "problems/closed_form_steps.py", "problems/mistakes.py", "problems/solution_sets.py",
     "problems/robots/__init__.py", "problems/robots/model.py", "problems/robots/exact.py", "problems/robots/random.py",
     "problems/robots/named.py",
@@ -224,7 +225,7 @@ def export_course(spec: Spec, out_dir, workspace: bool = False) -> ExportReport:
         docstring_title = p.title.replace("\\", "/").replace('"""', "'''")
         atomic_write(qdir / "server.py", render("prairielearn", "prairielearn/server.py.j2", title=docstring_title, type=p.type,
                                                 version=__version__, runtime=rid, options=repr(dict(sorted(p.options.items()))),
-                                                points=repr(float(p.points)),
+                                                grading=repr({"points": float(p.points)} | p.grading.to_dict()),
                                                 workspace=ws))
         qids.append(qid)
     removed = []

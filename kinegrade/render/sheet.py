@@ -18,7 +18,7 @@ import re
 from dataclasses import dataclass
 
 from ..problems.instance import KeyView, StudentView
-from ..problems.model import Figure, Part
+from ..problems.model import Figure, Kind, Part
 from .answers import shape_help, shape_words, symbol
 
 #: The conventions, stated once in a document (a cover, a header), in the dialect.
@@ -71,6 +71,7 @@ class PartSheet:
     body: str
     slot: object
     answer: Part | None = None
+    graded: str = ""  # the tolerance the course set for this part, in words ("to 3 significant figures"), else ""
 
     @property
     def points(self) -> str:
@@ -106,6 +107,7 @@ class ProblemSheet:
     steps: tuple = ()
     seed: int | None = None
     keyed: bool = False  # built from a key view: parts carry their answers, and the steps are the worked solution
+    credit: str = ""  # the course's credit for named mistakes, in words ("transposed 50%, degrees 50%"), else ""
 
     @property
     def points(self) -> str:
@@ -121,8 +123,11 @@ class ProblemSheet:
         return f"Figure: {self.figure.robot.name}" if self.figure is not None else ""
 
 
-def problem_sheet(view, number: int, title: str | None = None) -> ProblemSheet:
+def problem_sheet(view, number: int, title: str | None = None, policy=None) -> ProblemSheet:
     """The sheet of one problem from a :class:`StudentView` (no answers) or a :class:`KeyView` (answers and steps).
+
+    With the problem's :class:`~kinegrade.problems.policy.GradingPolicy`, the sheet says what the course set:
+    each part's tolerance where the policy sets one (``graded``), and the credit for named mistakes.
 
     Examples
     --------
@@ -140,9 +145,13 @@ def problem_sheet(view, number: int, title: str | None = None) -> ProblemSheet:
     for k, slot in enumerate(student.slots):
         m = _LETTER.match(slot.prompt)
         letter = m.group(1) if m else "abcdefghijklmnopqrstuvwxyz"[k]
+        set_tolerance = (policy is not None and bool(set(policy.tolerance) & {slot.name, "*"})
+                         and slot.kind not in (Kind.COUNT, Kind.CHOICE))
         parts.append(PartSheet(slot.name, letter, m is not None, f"({letter})" if several else "", symbol(slot.name),
                                slot.prompt, _LETTER.sub("", slot.prompt, count=1), slot,
-                               key.part(slot.name) if key is not None else None))
+                               key.part(slot.name) if key is not None else None,
+                               slot.tolerance.words() if set_tolerance else ""))
+    credit = ", ".join(f"{code} {share * 100:g}%" for code, share in sorted(policy.credit.items())) if policy else ""
     return ProblemSheet(number, title if title is not None else student.title, student.statement, dict(student.given),
                         student.figure, tuple(parts), student.points, student.type,
-                        key.steps if key is not None else (), key.seed if key is not None else None, key is not None)
+                        key.steps if key is not None else (), key.seed if key is not None else None, key is not None, credit)

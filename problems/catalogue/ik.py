@@ -76,7 +76,8 @@ def ik_numerical(rng, robot, frame, n, joints):
                  f"Newton–Raphson in the {frame} frame (as `IKin{frame.capitalize()}`) starts from $\\theta^0 = {tex(theta0)}$ with "
                  f"$\\epsilon_\\omega = \\epsilon_v = 10^{{-3}}$.\n\n(a) Compute the first iterate $\\theta^1 = \\theta^0 + {J}^\\dagger(\\theta^0)\\,{V}$.\n\n"
                  f"(b) Give the joint angles the method converges to.\n\n{CONVENTION_NOTE}")
-    parts = [part("theta1", "(a) $\\theta^1$", Kind.VECTOR, theta1, m1, tolerance=Tolerance("relabs", 1e-2, 1e-2)),
+    parts = [part("theta1", "(a) $\\theta^1$", Kind.VECTOR, theta1, m1, tolerance=Tolerance("relabs", 1e-2, 1e-2),
+                  periodic=tuple(rb.revolute())),
              part("theta", "(b) the converged $\\theta$", Kind.JOINT_ANGLES, solve.theta, m_theta, check=ik_check(rb, T))]
     given = robot_given(rb, screws=("S", "B")) | {"T_sd": T_shown, "theta0": theta0, "eomg": 1e-3, "ev": 1e-3}
     return Draft(given, statement, parts, rs.ik_steps(solve), Figure(rb))

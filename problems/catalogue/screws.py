@@ -192,6 +192,7 @@ def wrench_transform(rng, hand):
                  f"(moment first: $[m; f]$) acts in {{b}}. Find the same wrench expressed in {{a}}, $\\mathcal F_a$.")
     mistakes = [Mistake("transposed", column(Ad @ F_b), "Wrenches transform with the transpose of the adjoint: F_a = [Ad_{T_ba}]ᵀ F_b."),
                 Mistake("inverse", column(ref.adjoint(ref.inverse_transform(T_ba)).T @ F_b)),
+                Mistake("wrench-as-twist", column(ref.adjoint(ref.inverse_transform(T_ba)) @ F_b)),
                 Mistake("twist-order-swapped", swap_halves(F_a), "Wrenches are ordered [m; f], moment first."),
                 Mistake("sign-flipped", -column(F_a))]
     steps = [Step("The adjoint of $T_{ba}$", r"[\mathrm{Ad}_{T_{ba}}] = %s" % tex(Ad)),

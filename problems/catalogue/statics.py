@@ -12,6 +12,10 @@ from ..registry import Draft, IllPosed, Option, register
 from ..robots import hand_robot, nice_degrees, nice_link_lengths, nice_theta, robot_from_dh
 from ..text import CONVENTION_NOTE, angles_text, dh_text, home_text, num, robot_text, tex
 
+#: The sign mistake of a torque answer: the joints hold the force the tip exerts (the axes are not the point here).
+SIGN_HINT = ("Your torques have the opposite sign: τ = Jᵀ F are the torques the joints exert so that the tip applies F; "
+             "check the direction of the force.")
+
 
 def _craig_planar(l):
     """Craig's planar arm: modified DH rows (a_{i−1}, 0, 0, θ_i) and the tool frame at the tip."""
@@ -40,7 +44,8 @@ def static_torques(rng, robot):
         J3 = np.array([[l[0] * s2, 0.0], [l[0] * c2 + l[1], l[1]]])  # ³J, rows x, y of the tip frame
         J0 = ref.jacobian_dh(rb.chain, q)  # at the tip frame's origin, base axes
         mistakes = [Mistake("space-body-swapped", (J0[:2].T @ f).reshape(-1, 1), "The force is given in the tip frame {3}; use ³J (or rotate the force to {0})."),
-                    Mistake("transposed", (J3 @ f).reshape(-1, 1), "τ = Jᵀ F: you multiplied by J."), Mistake("sign-flipped", -tau.reshape(-1, 1))]
+                    Mistake("transposed", (J3 @ f).reshape(-1, 1), "τ = Jᵀ F: you multiplied by J."),
+                    Mistake("sign-flipped", -tau.reshape(-1, 1), SIGN_HINT)]
         statement = (f"A planar 2R arm (Craig's two-link example) has $l_1 = {num(l[0])}$, $l_2 = {num(l[1])}$ and is at "
                      f"{angles_text(q)}. Its tip exerts the force "
                      f"${{}}^3F = {tex(f)}$ (in the tip frame {{3}}, whose $x$ axis points along link 2). Find the joint torques $\\tau$ that hold it.")
@@ -59,7 +64,7 @@ def static_torques(rng, robot):
         tau = J_s.T @ F_s
         mistakes = [Mistake("space-body-swapped", (J_b.T @ F_s).reshape(-1, 1), "The wrench is in {s}: use J_sᵀ, not J_bᵀ."),
                     Mistake("twist-order-swapped", (J_s.T @ np.r_[F_s[3:], F_s[:3]]).reshape(-1, 1), "Wrenches are ordered [m; f], moment first."),
-                    Mistake("sign-flipped", -tau.reshape(-1, 1))]
+                    Mistake("sign-flipped", -tau.reshape(-1, 1), SIGN_HINT)]
         statement = (f"For the robot in the figure:\n\n{robot_text(rb)}\n\n{home_text(rb)}\n\nAt $\\theta = {tex(q)}$ the tool applies the "
                      f"wrench $\\mathcal F_s = {tex(F_s)}$ (in {{s}}, ordered $[m; f]$). Find the joint torques/forces $\\tau = J_s^T \\mathcal F_s$.\n\n{CONVENTION_NOTE}")
         steps = rs.jacobian_space_steps(S, q) + [Step("Torques", r"\tau = J_s^T \mathcal F_s = %s" % tex(tau))]

@@ -171,5 +171,5 @@ def manipulability(rng, robot):
     axes = E.lengths.reshape(-1, 1)
     return Draft({"link_lengths": list(l), "theta": q}, statement,
                  [part("w", "(a) $w$", Kind.SCALAR, [[E.measure]]),
-                  part("axes", "(b) semi-axis lengths, longest first", Kind.VECTOR, axes)],
+                  part("axes", "(b) semi-axis lengths, longest first", Kind.VECTOR, axes, [Mistake("order-reversed", axes[::-1])])],
                  steps, Figure(rb, tuple(q)))

@@ -132,7 +132,8 @@ def run(root) -> int:
         return 0
     limits = Limits(cell_timeout=float(config.get("cell_timeout", 30.0)), total_timeout=float(config.get("timeout", 180.0)))
     grading = GradingConfig(kernel=KernelSpec.of(kind, limits, {"ikin_api.py": (source / "key" / "ikin_api.py").read_bytes()}),
-                            key_digest=key_digest(source / "key"), fingerprints=key_fingerprints(key), title=key.get("title", ""))
+                            key_digest=key_digest(source / "key"), fingerprints=key_fingerprints(key),
+                            policy=key.get("policy", ""), title=key.get("title", ""))
     job = Job(path=str(path), student=sid, entry=key["students"][sid], config=grading)
     result, _, _ = grade_submission(job)
     if result.status == Status.GRADER_ERROR:

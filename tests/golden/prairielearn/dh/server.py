@@ -10,25 +10,25 @@ from kinegrade_pl.prairielearn import runtime
 RUNTIME = "<the runtime id>"  # the runtime this question was exported with
 TYPE = "dh-link-transform"
 OPTIONS = {'convention': 'standard', 'hand': True}
-POINTS = 4.0  # the problem's points, shared among its parts as in every output (each element's weight)
+GRADING = {'points': 4.0, 'credit': {}, 'tolerance': {}, 'parts': {}}  # the problem's points and the course's policy, applied as in every output
 WORKSPACE = False  # a Jupyter workspace question: each variant's workbook and ikin_api.py
 
 
 def generate(data):
-    runtime.generate(data, TYPE, OPTIONS, POINTS, workspace=WORKSPACE)
+    runtime.generate(data, TYPE, OPTIONS, GRADING, workspace=WORKSPACE)
 
 
 def parse(data):
-    runtime.parse(data, TYPE, OPTIONS, POINTS)
+    runtime.parse(data, TYPE, OPTIONS, GRADING)
 
 
 def grade(data):
-    runtime.grade(data, TYPE, OPTIONS, POINTS)
+    runtime.grade(data, TYPE, OPTIONS, GRADING)
 
 
 def test(data):
-    runtime.test(data, TYPE, OPTIONS, POINTS)
+    runtime.test(data, TYPE, OPTIONS, GRADING)
 
 
 def file(data):
-    return runtime.file(data, TYPE, OPTIONS, POINTS)
+    return runtime.file(data, TYPE, OPTIONS, GRADING)
