@@ -20,8 +20,11 @@
     set = "Homework"                    # the assessment set (default: the type)
     number = "3"                        # the assessment's number in its set (default: "1")
     course_instance = "Fall2026"        # the course instance folder (default: "Kinegrade")
-    release = "2026-09-01T00:00:01"     # optional release date, and due date
+    release = "2026-09-01T00:00:01"     # optional release date (default: the day of the export), and due date
     due = "2026-09-15T23:59:59"
+    timezone = "America/Chicago"        # the course instance's time zone (default: UTC)
+    self_enrollment = false             # students enroll themselves (default: no, the staff adds them)
+    attempts = 3                        # attempts per question in an Exam (default: 1)
 
 Per-student seeds are HMAC-SHA256(secret, assignment id, student, problem id):
 without the secret nobody can regenerate another student's variant or the key. Exam
@@ -49,7 +52,7 @@ TOP_KEYS = {"title", "id", "course", "secret", "secret_file", "secret_env", "pro
 PAPER_KEYS = {"page_break", "working_space"}
 #: Paper defaults: problems flow (a midterm), working space sized by each part's answer.
 PAPER_DEFAULTS = {"page_break": "none", "working_space": "auto"}
-PL_KEYS = {"type", "set", "number", "course_instance", "release", "due"}
+PL_KEYS = {"type", "set", "number", "course_instance", "release", "due", "timezone", "self_enrollment", "attempts"}
 _DATE = re.compile(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\Z")
 PROBLEM_KEYS = {"type", "points", "title", "options", "id", "working_space", "workspace", "grading"}
 
@@ -82,7 +85,7 @@ class Spec:
     secret: bytes
     slug: str
     explicit_id: bool = False
-    prairielearn: dict = field(default_factory=dict)
+    prairielearn: dict = field(default_factory=lambda: _prairielearn({}))  # its defaults when the spec has no table
     paper: dict = field(default_factory=lambda: dict(PAPER_DEFAULTS))
 
     def __repr__(self):
@@ -237,14 +240,38 @@ def _check_working_space(where, value, alternatives=""):
                          f"from 0 to 20; got {value!r}")
 
 
+def _is_time_zone(name) -> bool:
+    """Whether ``name`` is an IANA time zone; by its form alone when this machine has no time-zone data."""
+    import zoneinfo
+
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z][A-Za-z0-9_+\-]*(/[A-Za-z0-9_+\-]+)*", name):
+        return False
+    known = zoneinfo.available_timezones()
+    return name in known or name == "UTC" or not known
+
+
 def _prairielearn(table) -> dict:
     """The spec's [prairielearn] table, validated, with defaults."""
     _check_table("prairielearn", table, PL_KEYS)
     kind = table.get("type", "Homework")
     if kind not in ("Homework", "Exam"):
         raise ValueError(f"spec: prairielearn.type must be 'Homework' or 'Exam'; got {kind!r}")
+    dates = {k: table[k].isoformat(timespec="seconds") if hasattr(table.get(k), "isoformat") else table.get(k)
+             for k in ("release", "due")}  # a TOML date-time, or a string
     out = {"type": kind, "set": table.get("set", kind), "number": table.get("number", "1"),
-           "course_instance": table.get("course_instance", "Kinegrade"), "release": table.get("release"), "due": table.get("due")}
+           "course_instance": table.get("course_instance", "Kinegrade"), **dates,
+           "timezone": table.get("timezone", "UTC"), "self_enrollment": table.get("self_enrollment", False),
+           "attempts": table.get("attempts", 1)}
+    if not _is_time_zone(out["timezone"]):
+        raise ValueError(f"spec: prairielearn.timezone must be an IANA time zone such as 'America/Chicago' or 'UTC'; "
+                         f"got {out['timezone']!r}")
+    if not isinstance(out["self_enrollment"], bool):
+        raise ValueError(f"spec: prairielearn.self_enrollment must be true or false (default false: students are added "
+                         f"by the staff); got {out['self_enrollment']!r}")
+    n = out["attempts"]
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 20:
+        raise ValueError(f"spec: prairielearn.attempts must be a whole number from 1 to 20 (attempts per question in "
+                         f"an Exam); got {n!r}")
     for key in ("set", "number", "course_instance"):
         if not isinstance(out[key], str) or not out[key].strip():
             raise ValueError(f"spec: prairielearn.{key} must be a non-empty string; got {out[key]!r}")

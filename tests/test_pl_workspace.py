@@ -67,8 +67,10 @@ def test_every_question_is_a_workspace_question_that_passes_the_schema_checks(co
     for qid in qids:
         info = json.loads((out / "questions" / qid / "info.json").read_text())
         assert info["singleVariant"] is True
+        # the graded workbook is a pattern, so PrairieLearn does not require it (boxes graded without the workspace)
         assert info["workspaceOptions"] == {"image": "prairielearn/workspace-jupyterlab-python", "port": 8080,
-                                            "home": "/home/jovyan", "gradedFiles": [WORKBOOK]}
+                                            "home": "/home/jovyan", "gradedFiles": ["Workbook.ipyn[b]"],
+                                            "environment": {"LAUNCH_FILE_NAME": WORKBOOK}}
         html = (out / "questions" / qid / "question.html").read_text()
         assert "<pl-workspace></pl-workspace>" in html and "<pl-file-preview>" in html
         assert "WORKSPACE = True" in (out / "questions" / qid / "server.py").read_text()
@@ -88,13 +90,14 @@ def _plain_question_files(out):
 
 @pytest.mark.parametrize("type_id", problems.types())
 def test_each_workbook_runs_and_holds_the_question_s_given_data(type_id, tmp_path):
-    (tmp_path / "ikin_api.py").write_bytes(ikin_api())  # as PrairieLearn copies it from serverFilesCourse
     notebooks, views = [], []
     for seed in SEEDS:
         view = problems.generate(type_id, seed).student_view()
         files = workspace_files(view, "Title")
         assert [f["name"] for f in files] == [WORKBOOK, "ikin_api.py"]
-        assert files[1]["serverFilesCourseFile"] == IKIN_API_COURSE_FILE
+        # shipped as contents: a workspace starts from the question's files, not the course's (a chunked deployment)
+        assert files[1]["contents"].encode() == ikin_api() and "serverFilesCourseFile" not in files[1]
+        (tmp_path / "ikin_api.py").write_text(files[1]["contents"])
         nb = json.loads(files[0]["contents"])
         import nbformat
 
@@ -188,3 +191,85 @@ def test_ikin_api_matches_modern_robotics_and_the_reference(seed, tmp_path_facto
         assert np.allclose(th, th_mr, atol=1e-6) and np.allclose(r.theta, th, atol=1e-6), (kind, th, th_mr, r.theta)
         if ok:
             assert np.allclose(ref.fk_space(S, M, th), T, atol=1e-2)
+
+
+def test_pl_test_fails_when_the_workbook_is_a_required_file(course, tmp_path):
+    """The export before this fix named the workbook plainly: PrairieLearn then requires it, so a paper worker's
+    submission and PrairieLearn's own tester (which never opens the workspace) are invalid. pl-test models that."""
+    import shutil
+
+    spec, out = course
+    qid = f"{spec.slug}/{spec.problems[0].id}"
+    assert [tuple(r.failures) for r in check_course(out, variants=1, question=qid)] == [()]
+    old = tmp_path / "old"
+    shutil.copytree(out, old)
+    info_path = old / "questions" / qid / "info.json"
+    info = json.loads(info_path.read_text())
+    info["workspaceOptions"]["gradedFiles"] = [WORKBOOK]  # as exported before: a plain name is a required file
+    info_path.write_text(json.dumps(info))
+    (failures,) = [r.failures for r in check_course(old, variants=1, question=qid)]
+    assert failures and "The following required files were missing: Workbook.ipynb" in " ".join(failures)
+
+
+#: server.py's GRADING for a 5-point problem under the default policy.
+GRADING = {"points": 5.0, "credit": {}, "tolerance": {}, "parts": {}}
+
+
+def _variant(type_id="poe-fk", seed=3):
+    from kinegrade.prairielearn import runtime
+
+    options = {"robot": "random", "joints": "", "n": 3, "form": "space"} if type_id == "poe-fk" else {}
+    data = {"params": {}, "correct_answers": {}, "variant_seed": seed, "options": {}}
+    runtime.generate(data, type_id, options, GRADING, workspace=True)
+    return runtime, data, options
+
+
+def _submission(runtime, data, options, files=None):
+    import copy
+
+    sub = copy.deepcopy(data)
+    raw = {name: json.dumps(np.asarray(value["_value"]).tolist()) if isinstance(value, dict) else value
+           for name, value in data["correct_answers"].items()}
+    sub.update({"raw_submitted_answers": raw, "submitted_answers": dict(raw), "format_errors": {}, "partial_scores": {},
+                "score": 0.0, "feedback": {}})
+    if files is not None:
+        sub["submitted_answers"]["_files"] = files
+    runtime.parse(sub, "poe-fk", options, GRADING)
+    for name, text in raw.items():  # what pl-matrix-input's parse stores
+        sub["submitted_answers"][name] = {"_type": "ndarray", "_value": json.loads(text)}
+    runtime.grade(sub, "poe-fk", options, GRADING)
+    return sub
+
+
+@pytest.mark.parametrize("contents,said", [
+    (b"{not json", "it is not JSON"), (b'{"cells": "x"}', "not a notebook in nbformat 4"), (b"\xff\xfe", "it is not JSON"),
+])
+def test_a_broken_saved_workbook_is_noted_and_the_boxes_still_graded(contents, said):
+    import base64
+
+    runtime, data, options = _variant()
+    clean = _submission(runtime, data, options)
+    assert clean["score"] == 1.0 and "workbook" not in clean["feedback"]
+    nb = [{"name": WORKBOOK, "contents": base64.b64encode(json.dumps(_nb(("code", "x = 1", None))).encode()).decode()}]
+    assert "workbook" not in _submission(runtime, data, options, nb)["feedback"]
+    broken = _submission(runtime, data, options, [{"name": WORKBOOK, "contents": base64.b64encode(contents).decode()}])
+    assert broken["score"] == clean["score"] and broken["partial_scores"] == clean["partial_scores"]
+    assert said in broken["feedback"]["workbook"] and "graded as usual" in broken["feedback"]["workbook"]
+    huge = _submission(runtime, data, options, [{"name": WORKBOOK, "contents": "A" * (8 * 1024 ** 2)}])
+    assert "larger than 5 MB" in huge["feedback"]["workbook"] and huge["score"] == clean["score"]
+
+
+def test_the_workbook_prints_what_each_box_takes_under_the_box_s_own_label():
+    """A count and a choice print whole numbers (the number the grader accepts), labelled as the question's prompts."""
+    for type_id, whole in (("ik-planar-2r", {"count"}), ("singularities", {"singular", "why"})):
+        view = problems.generate(type_id, 4).student_view()
+        nb = json.loads(workspace_files(view, "T")[0]["contents"])
+        source = "".join(nb["cells"][-1]["source"])
+        assert "what_to_type(" in source and "_" not in "".join(line.split(", what_to_type")[0] for line in
+                                                                source.splitlines() if line.startswith("print("))
+        for slot in view.slots:
+            assert (f"{slot.name}, whole=True))" in source) == (slot.name in whole), (type_id, slot.name)
+        helper = {"np": np}
+        exec(source.split("\nprint(")[0], helper)  # the helper alone
+        assert helper["what_to_type"](2.0, whole=True) == "2" and helper["what_to_type"](1.0, whole=True) == "1"
+        assert helper["what_to_type"](0.25) == "0.25" and helper["what_to_type"]([1, 2]) == "[[1.0], [2.0]]"

@@ -277,7 +277,9 @@ def test_course_instance_and_assessment_follow_the_spec(tmp_path):
                                "release": "2026-10-01T09:00:00", "due": "2026-10-01T11:00:00"})
     export_course(spec, tmp_path)
     ci = json.loads((tmp_path / "courseInstances" / "Fall2026" / "infoCourseInstance.json").read_text())
-    assert {"uuid", "longName"} <= set(ci) and set(ci) <= {"uuid", "longName", "publishing"}
+    assert set(ci) == {"uuid", "longName", "timezone", "selfEnrollment", "publishing"}
+    assert (ci["timezone"], ci["selfEnrollment"]) == ("UTC", {"enabled": False})  # safe defaults: the staff adds students
+    assert ci["publishing"] == {"startDate": "2026-10-01T09:00:00", "endDate": "2027-10-01T23:59:59"}
     path = tmp_path / "courseInstances" / "Fall2026" / "assessments" / "midterm-1" / "infoAssessment.json"
     a = json.loads(path.read_text())
     assert (a["type"], a["title"], a["set"], a["number"]) == ("Exam", "Midterm 1", "Exam", "1")
@@ -287,6 +289,43 @@ def test_course_instance_and_assessment_follow_the_spec(tmp_path):
     assert json.loads(path.read_text())["uuid"] == a["uuid"]  # stable across re-exports
     with pytest.raises(ValueError, match="prairielearn.type"):
         _spec("x", [{"type": "poe-fk"}], prairielearn={"type": "Quiz"})
+
+
+def test_prairielearn_settings_have_safe_defaults_and_are_checked(tmp_path, monkeypatch):
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1796083200")  # 2026-12-01 UTC: the export's day is the release
+    report = export_course(_spec("HW 2", [{"type": "poe-fk", "points": 5}]), tmp_path)
+    ci = json.loads((tmp_path / "courseInstances" / "Kinegrade" / "infoCourseInstance.json").read_text())
+    assert ci["publishing"] == {"startDate": "2026-12-01T00:00:01", "endDate": "2027-12-01T23:59:59"}
+    assert ci["selfEnrollment"] == {"enabled": False} and ci["timezone"] == "UTC"
+    a = json.loads(report.assessment.read_text())
+    assert a["accessControl"] == [{"dateControl": {"release": {"date": "2026-12-01T00:00:01"}}}]  # no due: no null date
+    assert any("no due date" in n for n in report.notes) and any("cannot enroll themselves" in n for n in report.notes)
+
+    course = tmp_path / "exam"
+    spec = _spec("Final", [{"type": "poe-fk", "points": 6}, {"type": "dh-fk", "points": 4}],
+                 prairielearn={"type": "Exam", "attempts": 3, "timezone": "America/Chicago", "self_enrollment": True,
+                               "course_instance": "Sp27", "due": "2027-05-01T12:00:00"})
+    report = export_course(spec, course)
+    ci = json.loads((course / "courseInstances" / "Sp27" / "infoCourseInstance.json").read_text())
+    assert (ci["timezone"], ci["selfEnrollment"]) == ("America/Chicago", {"enabled": True})
+    a = json.loads(report.assessment.read_text())
+    assert [q["autoPoints"] for q in a["zones"][0]["questions"]] == [[6.0, 6.0, 6.0], [4.0, 4.0, 4.0]]  # three attempts
+    assert not any("one attempt" in n for n in report.notes)
+    one = export_course(_spec("Quiz", [{"type": "poe-fk"}], prairielearn={"type": "Exam", "course_instance": "Sp27"}), course)
+    assert any("one attempt" in n for n in one.notes)
+
+    for table, name in [({"timezone": "Mars/Olympus"}, "prairielearn.timezone"), ({"timezone": 5}, "prairielearn.timezone"),
+                        ({"self_enrollment": "yes"}, "prairielearn.self_enrollment"), ({"attempts": 0}, "prairielearn.attempts"),
+                        ({"attempts": 2.5}, "prairielearn.attempts"), ({"attempts": True}, "prairielearn.attempts"),
+                        ({"release": "next week"}, "prairielearn.release")]:
+        with pytest.raises(ValueError, match=name):
+            _spec("x", [{"type": "poe-fk"}], prairielearn=table)
+
+
+def test_a_toml_date_time_is_taken_as_the_release(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text('title = "HW"\nsecret = "a course secret"\n[prairielearn]\nrelease = 2026-09-01T08:00:00\n[[problems]]\ntype = "poe-fk"\n')
+    assert load_spec(path).prairielearn["release"] == "2026-09-01T08:00:00"
 
 
 def test_runtimes_are_told_apart_and_a_variant_from_another_runtime_fails_loudly(demo_course):
@@ -303,3 +342,30 @@ def test_runtimes_are_told_apart_and_a_variant_from_another_runtime_fails_loudly
                  "format_errors": {}, "partial_scores": {}, "score": 0.0, "feedback": {}})
     with pytest.raises(pl.VariantMismatch, match="another version"):
         pl.grade(data, "poe-fk", options, 1.0)
+
+
+def test_panels_as_prairielearn_authors_write_them(demo_course):
+    """Current attribute forms, an aria-label per box, help in the question panel only, one feedback line per part."""
+    html = next((demo_course / "questions").rglob("question.html")).read_text()
+    assert "fixed-order" not in html and 'order="fixed"' in html
+    for tag in ("pl-matrix-input", "pl-number-input", "pl-integer-input", "pl-multiple-choice"):
+        assert re.search(rf'<{tag} answers-name="{{{{name}}}}" aria-label="{{{{label}}}}"', html), tag
+    assert '<pl-question-panel><small class="text-muted">{{help}}</small></pl-question-panel>' in html
+    assert "<strong>{{label}}</strong>" in html and "<strong>{{name}}</strong>" not in html
+    pl = _runtime(demo_course)
+    grading = {"points": 4.0, "credit": {}, "tolerance": {}, "parts": {}}
+    data = {"params": {}, "correct_answers": {}, "variant_seed": 7, "options": {}}
+    pl.generate(data, "velocity-propagation", {}, grading)
+    assert [p["label"] for p in data["params"]["parts"]] == ["(a) ³v₃", "(b) ⁰v₃"]  # the prompt, as plain text
+    data.update({"submitted_answers": {"v_tip": {"_type": "ndarray", "_value": [[0.0], [0.0], [0.0]]},
+                                       "v_base": data["correct_answers"]["v_base"]},
+                 "raw_submitted_answers": {}, "format_errors": {}, "partial_scores": {}, "score": 0.0, "feedback": {}})
+    pl.grade(data, "velocity-propagation", {}, grading)
+    assert [(p["name"], p["label"]) for p in data["feedback"]["parts"]] == [("v_tip", "(a) ³v₃"), ("v_base", "(b) ⁰v₃")]
+    data = {"params": {}, "correct_answers": {}, "variant_seed": 7, "options": {}}
+    pl.generate(data, "singularities", {}, grading)
+    keys = {p["name"]: "abcdefgh"[[c["correct"] for c in p["choices"]].index("true")] for p in data["params"]["parts"] if p["choice"]}
+    data.update({"submitted_answers": {**data["correct_answers"], **keys}, "raw_submitted_answers": {},
+                 "format_errors": {}, "partial_scores": {}, "score": 0.0, "feedback": {}})
+    pl.grade(data, "singularities", {}, grading)
+    assert data["score"] == 1.0 and data["feedback"]["parts"] == []  # a choice and a number show their own feedback

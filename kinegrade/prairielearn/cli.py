@@ -38,6 +38,8 @@ def _export(args):
     print(f"assessment: {report.assessment.relative_to(report.course)}")
     if not report.created_course:
         print(f"note: infoCourse.json was kept; the topics {list(report.topics)} and tags {list(report.tags)} are in it")
+    for note in report.notes:
+        print(f"note: {note}")
     return 0
 
 

@@ -52,7 +52,7 @@ RUNTIME = (
     "problems/catalogue/statics.py", "problems/catalogue/ik.py",
     "grader/__init__.py", "grader/analytics.py", "grader/answers.py", "grader/compare.py", "grader/grading.py",
     "grader/ik.py", "grader/parse.py", "grader/results.py",
-    "render/__init__.py", "render/html.py", "render/answers.py", "render/markdown.py", "render/sheet.py",
+    "render/__init__.py", "render/html.py", "render/answers.py", "render/markdown.py", "render/plain.py", "render/sheet.py",
     "render/workbook.py", "render/figures/__init__.py", "render/figures/svg.py",
     "prairielearn/__init__.py", "prairielearn/runtime.py", "prairielearn/workspace.py",
     "templates/notebooks/ikin_api.py",
@@ -68,6 +68,7 @@ class ExportReport:
     tags: tuple
     removed: tuple = ()
     assessment: Path | None = None
+    notes: tuple = ()  # what the instructor should know: when it is open, who can enroll, attempts
 
 
 MANIFEST = ".kinegrade-export.json"
@@ -160,27 +161,51 @@ def _check_owner(qroot: Path, spec: Spec) -> dict:
     return old
 
 
-def _assessment(out: Path, spec: Spec, qids) -> Path:
-    """The course instance (created if missing) and this spec's assessment, with its points and access."""
-    pl = spec.prairielearn or {"type": "Homework", "set": "Homework", "number": "1", "course_instance": "Kinegrade",
-                               "release": None, "due": None}
+def export_date() -> str:
+    """Today (UTC) at 00:00:01, or the day of ``SOURCE_DATE_EPOCH`` when it is set (a reproducible build)."""
+    import datetime
+    import os
+
+    epoch = os.environ.get("SOURCE_DATE_EPOCH")
+    day = datetime.datetime.fromtimestamp(int(epoch), datetime.timezone.utc) if epoch and epoch.isdigit() \
+        else datetime.datetime.now(datetime.timezone.utc)
+    return day.strftime("%Y-%m-%dT00:00:01")
+
+
+def _assessment(out: Path, spec: Spec, qids) -> tuple:
+    """The course instance (created if missing) and this spec's assessment, with its points and access; (path, notes)."""
+    pl = spec.prairielearn
+    notes = []
     ci = out / "courseInstances" / pl["course_instance"]
     info_ci = ci / "infoCourseInstance.json"
+    start = pl["release"] or export_date()
     if not info_ci.exists():
+        end = f"{int(start[:4]) + 1}{start[4:10]}T23:59:59"  # a year on: the staff extends it for another term
         atomic_write(info_ci, json.dumps({"uuid": question_uuid(f"courseInstance:{pl['course_instance']}"),
-                                          "longName": spec.course or pl["course_instance"],
-                                          "publishing": {"startDate": "2000-01-01T00:00:01", "endDate": "2100-12-31T23:59:59"}},
-                                         indent=2) + "\n")
-    date_control = {"release": {"date": pl["release"] or "2000-01-01T00:00:01"}, "due": {"date": pl["due"]}}
+                                          "longName": spec.course or pl["course_instance"], "timezone": pl["timezone"],
+                                          "selfEnrollment": {"enabled": pl["self_enrollment"]},
+                                          "publishing": {"startDate": start, "endDate": end}}, indent=2) + "\n")
+        notes.append(f"the course instance {pl['course_instance']} is published from {start} to {end} ({pl['timezone']}), "
+                     + ("students may enroll themselves" if pl["self_enrollment"] else
+                        "and students cannot enroll themselves: add them, or set prairielearn.self_enrollment = true"))
+    date_control = {"release": {"date": start}}
+    if pl["due"]:
+        date_control["due"] = {"date": pl["due"]}
+    else:
+        notes.append("the assessment has no due date (prairielearn.due): it stays open until the course instance closes")
+    attempts = pl["attempts"] if pl["type"] == "Exam" else 1
+    points = [(p.points if attempts == 1 else [p.points] * attempts) for p in spec.problems]
+    if pl["type"] == "Exam" and attempts == 1:
+        notes.append("an Exam question has one attempt (set prairielearn.attempts for more)")
     assessment = {
         "uuid": question_uuid(f"assessment:{pl['course_instance']}/{spec.slug}"),
         "type": pl["type"], "title": spec.title, "set": pl["set"], "number": pl["number"],
         "accessControl": [{"dateControl": date_control}],
-        "zones": [{"title": spec.title, "questions": [{"id": qid, "autoPoints": p.points} for qid, p in zip(qids, spec.problems)]}],
+        "zones": [{"title": spec.title, "questions": [{"id": qid, "autoPoints": pts} for qid, pts in zip(qids, points)]}],
     }
     path = ci / "assessments" / spec.slug / "infoAssessment.json"
     atomic_write(path, json.dumps(assessment, indent=2) + "\n")
-    return path
+    return path, tuple(notes)
 
 
 def export_course(spec: Spec, out_dir, workspace: bool = False) -> ExportReport:
@@ -236,5 +261,5 @@ def export_course(spec: Spec, out_dir, workspace: bool = False) -> ExportReport:
             removed.append(f"{spec.slug}/{stale}")
     atomic_write(qroot / MANIFEST, json.dumps({"title": spec.title, "assignment": spec.slug, "runtime": rid,
                                                "questions": [p.id for p in spec.problems]}, indent=2) + "\n")
-    assessment = _assessment(out, spec, qids)
-    return ExportReport(out, tuple(qids), created, tuple(topics), tuple(tags), tuple(removed), assessment)
+    assessment, notes = _assessment(out, spec, qids)
+    return ExportReport(out, tuple(qids), created, tuple(topics), tuple(tags), tuple(removed), assessment, notes)

@@ -29,6 +29,7 @@ Phases (PrairieLearn's order: generate; then per submission the elements parse, 
 
 from __future__ import annotations
 
+import base64
 import hashlib
 import json
 import string
@@ -44,6 +45,7 @@ from ..problems.points import integer_weights
 from ..problems.policy import GradingPolicy
 from ..render.answers import shown, typed
 from ..render.html import escape, inline_html, markdown_html
+from ..render.plain import plain_text
 from ..render.sheet import problem_sheet
 from .workspace import workspace_files
 
@@ -143,7 +145,7 @@ def generate(data, type_id, options, grading, workspace=False):
     for p, weight in zip(sheet.parts, integer_weights([s.points for s in view.slots])):
         slot, part = p.slot, inst.part(p.name)
         t = slot.tolerance
-        entry = {"name": slot.name, "prompt": inline_html(p.prompt), "help": p.typing_help,
+        entry = {"name": slot.name, "prompt": inline_html(p.prompt), "label": plain_text(p.prompt), "help": p.typing_help,
                  "matrix": not slot.kind.is_number, "scalar": slot.kind == Kind.SCALAR, "count": slot.kind == Kind.COUNT,
                  "choice": slot.kind == Kind.CHOICE, "weight": weight, "comparison": t.mode.value, "rtol": float(t.rtol),
                  "atol": float(t.atol), "digits": int(t.digits), "choices": []}
@@ -171,9 +173,54 @@ def _read(slot, value):
     return value, None
 
 
+#: The most of a saved workbook that is read (a notebook of ours is well under 1 MB).
+MAX_WORKBOOK_BYTES = 5 * 1024 ** 2
+
+
+def workbook_problem(files) -> str | None:
+    """What is wrong with a saved ``Workbook.ipynb`` among the submitted ``_files`` (None: absent or a notebook).
+
+    The boxes are what is graded; this only tells the student (and the instructor reviewing it) that the
+    file saved with the submission cannot be opened as a notebook. Nothing of the file is quoted.
+
+    Examples
+    --------
+    >>> import base64, json
+    >>> ok = base64.b64encode(json.dumps({"nbformat": 4, "nbformat_minor": 5, "metadata": {}, "cells": []}).encode())
+    >>> workbook_problem([{"name": "Workbook.ipynb", "contents": ok.decode()}]) is None
+    True
+    >>> workbook_problem([{"name": "Workbook.ipynb", "contents": base64.b64encode(b"not json").decode()}])
+    'it is not JSON'
+    """
+    from .workspace import WORKBOOK
+
+    entry = next((f for f in files or () if isinstance(f, dict) and f.get("name") == WORKBOOK), None)
+    if entry is None:
+        return None
+    contents = entry.get("contents")
+    if not isinstance(contents, str) or len(contents) > MAX_WORKBOOK_BYTES * 4 // 3 + 4:
+        return "it is larger than 5 MB" if isinstance(contents, str) else "its contents are missing"
+    try:
+        raw = base64.b64decode(contents, validate=True)
+        nb = json.loads(raw.decode("utf-8"))
+    except (ValueError, UnicodeDecodeError):
+        return "it is not JSON"
+    except RecursionError:
+        return "it is nested too deeply"
+    if not isinstance(nb, dict) or nb.get("nbformat") != 4 or not isinstance(nb.get("cells"), list) \
+            or not all(isinstance(c, dict) and c.get("cell_type") in ("code", "markdown", "raw") for c in nb["cells"]):
+        return "it is not a notebook in nbformat 4"
+    return None
+
+
 def parse(data, type_id, options, grading):
-    """Read what the elements could not; make columns of rows typed for columns. Messages are escaped HTML."""
+    """Read what the elements could not; make columns of rows typed for columns; check a saved workbook. Messages are
+    escaped HTML."""
     view = instance_of(data, type_id, options, grading).student_view()
+    broken = workbook_problem(data["submitted_answers"].get("_files"))
+    if broken:
+        data["feedback"]["workbook"] = (f"The Workbook.ipynb saved with this submission cannot be opened as a notebook "
+                                        f"({broken}); your answers in the boxes were graded as usual.")
     for slot in view.slots:
         name = slot.name
         if slot.kind == Kind.CHOICE:
@@ -221,11 +268,12 @@ def write_scores(data, inst, result, notes) -> None:
     ``notes`` are what ``parse`` said of a part's input (a row read as a column), added to its feedback.
     """
     weights = dict(zip([p.name for p in inst.parts], integer_weights([p.points for p in inst.parts])))
+    labels = {p.name: plain_text(p.prompt) for p in inst.parts}
     shown = []
     for name, g in result.grades.items():
         text = escape(g.feedback) + (" " + escape(notes[name]) if notes.get(name) else "")
         data["partial_scores"][name] = {"score": float(g.score), "weight": weights[name], "feedback": text}
-        shown.append({"name": name, "text": text})
+        shown.append({"name": name, "label": labels[name], "text": text})
     data["feedback"]["parts"] = shown
     total = sum(ps["weight"] for ps in data["partial_scores"].values())
     data["score"] = sum(ps["score"] * ps["weight"] for ps in data["partial_scores"].values()) / total if total else 0.0
@@ -236,8 +284,9 @@ def grade(data, type_id, options, grading):
     inst = instance_of(data, type_id, options, grading)
     result = grade_instance(inst, _submissions(data, inst.student_view()))
     write_scores(data, inst, result, {name: data["feedback"].get(f"{name}_shape") for name in result.grades})
-    scalars = {s.name for s in inst.student_view().slots if s.kind == Kind.SCALAR}  # pl-number-input shows its own
-    data["feedback"]["parts"] = [item for item in data["feedback"]["parts"] if item["name"] not in scalars]
+    # pl-number-input and pl-multiple-choice show their own feedback beside the box: not listed twice
+    own = {s.name for s in inst.student_view().slots if s.kind in (Kind.SCALAR, Kind.CHOICE)}
+    data["feedback"]["parts"] = [item for item in data["feedback"]["parts"] if item["name"] not in own]
 
 
 def test(data, type_id, options, grading):

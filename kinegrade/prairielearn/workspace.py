@@ -7,7 +7,11 @@ cell per part, a cell that prints what to type into each box), and ``ikin_api.py
 IKinSpace). ``server.py`` sets them as ``data["params"]["_workspace_files"]`` (PrairieLearn's
 dynamic workspace files, which take precedence over ``workspace/`` and ``workspaceTemplates/``).
 The inputs are graded by the question's ``grade()`` as in every question; the workbook is saved
-with each submission (``gradedFiles``) for review.
+with each submission for review. Its graded-file name is a pattern (``Workbook.ipyn[b]``), which
+PrairieLearn treats as optional: a student who works on paper, or PrairieLearn's own question tester,
+submits the boxes without ever opening the workspace (a plain name would be a required file, and every
+such submission invalid). ``ikin_api.py`` ships in the variant's files (contents), since a workspace
+starts with the question's files only, not the course's.
 
 numpy only: this module ships in the PrairieLearn runtime.
 """
@@ -24,9 +28,10 @@ WORKBOOK = "Workbook.ipynb"
 IKIN_API = "ikin_api.py"
 #: Where ``ikin_api.py`` lives in the course (exported with the runtime, under serverFilesCourse/).
 IKIN_API_COURSE_FILE = "kinegrade_pl/templates/notebooks/ikin_api.py"
-#: PrairieLearn's maintained JupyterLab image with Python (its labels: home /home/jovyan, port 8080).
+#: PrairieLearn's maintained JupyterLab image with Python (its labels: home /home/jovyan, port 8080); it opens
+#: LAUNCH_FILE_NAME, and the graded file is a pattern so that it is optional (see the module docstring).
 WORKSPACE_OPTIONS = {"image": "prairielearn/workspace-jupyterlab-python", "port": 8080, "home": "/home/jovyan",
-                     "gradedFiles": [WORKBOOK]}
+                     "gradedFiles": ["Workbook.ipyn[b]"], "environment": {"LAUNCH_FILE_NAME": WORKBOOK}}
 #: The workspace files of one variant stay well under this many bytes (they are stored in the variant's params).
 MAX_BYTES = 200_000
 
@@ -56,9 +61,18 @@ def workbook(view: StudentView, title: str) -> dict:
 
 
 def workspace_files(view: StudentView, title: str) -> list:
-    """``data["params"]["_workspace_files"]`` for a variant: the workbook (UTF-8 text) and ikin_api.py (a course file)."""
+    """``data["params"]["_workspace_files"]`` for a variant: the workbook and ikin_api.py, both as UTF-8 contents."""
     text = json.dumps(workbook(view, title), indent=1, ensure_ascii=False) + "\n"
     if len(text.encode()) > MAX_BYTES:
         raise ValueError(f"workspace: the workbook is {len(text.encode())} bytes; at most {MAX_BYTES} fit in a variant's params")
     return [{"name": WORKBOOK, "contents": text, "mode": 0o644},
-            {"name": IKIN_API, "serverFilesCourseFile": IKIN_API_COURSE_FILE}]
+            {"name": IKIN_API, "contents": ikin_api_text(), "mode": 0o644}]
+
+
+def ikin_api_text() -> str:
+    """``ikin_api.py``, read from the templates beside this package (in a course: the runtime's copy, under serverFilesCourse/)."""
+    import importlib
+    from pathlib import Path
+
+    templates = importlib.import_module(__name__.rsplit(".", 2)[0] + ".templates")  # kinegrade.templates, or the runtime's
+    return (Path(list(templates.__path__)[0]) / "notebooks" / IKIN_API).read_text(encoding="utf-8")

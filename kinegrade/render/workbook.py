@@ -20,19 +20,23 @@ from __future__ import annotations
 import json
 import re
 
+from ..problems.model import Kind
 from .answers import parameter_code, python_literal
 from .markdown import inline_markdown, markdown_text, steps_markdown
+from .plain import plain_text
 
 IMPORTS = "import numpy as np\nfrom scipy.linalg import expm, logm\nfrom ikin_api import IKinBody, IKinSpace"
 KERNELSPEC = {"name": "python3", "display_name": "Python 3", "language": "python"}
 
-PRINT_HELPER = '''def what_to_type(x):
-    """What to type into the question's box for the answer x: a column for a vector, rows for a matrix."""
+PRINT_HELPER = '''def what_to_type(x, whole=False):
+    """What to type into the question's box for the answer x: a whole number (a count, a choice's number),
+    a number, a column for a vector, rows for a matrix."""
     if x is None:
         return "(not answered yet)"
     a = np.asarray(x, dtype=float)
     if a.ndim == 0 or a.size == 1:
-        return repr(float(a.ravel()[0]))
+        v = float(a.ravel()[0])
+        return str(int(round(v))) if whole else repr(v)
     if a.ndim == 1:
         a = a.reshape(-1, 1)
     return str(a.tolist())
@@ -67,7 +71,9 @@ def _choices(part) -> str:
 
 
 def _label(part) -> str:
-    return (f"({part.letter})" if part.lettered else part.name.replace("_", " ")) + ":"
+    """The box's own label, as the question shows its prompt: "(a) θ¹:"."""
+    label = plain_text(part.prompt)
+    return label if label.endswith(("?", ":")) else label + ":"
 
 
 def _answer_source(var: str, part) -> str:
@@ -120,7 +126,8 @@ def workbook(sheets, *, intro: str, metadata=None, figure_png=None, figure_note:
         if sheet.keyed:
             cells.append(_markdown(f"### Worked solution\n\n{steps_markdown(sheet.steps)}"))
     if what_to_type:
-        prints = "".join(f"print({json.dumps(_label(p))}, what_to_type({variable(s.number - 1, p.name)}))\n"
+        prints = "".join(f"print({json.dumps(_label(p), ensure_ascii=False)}, what_to_type({variable(s.number - 1, p.name)}"
+                         f"{', whole=True' if p.slot.kind in (Kind.COUNT, Kind.CHOICE) else ''}))\n"
                          for s in sheets for p in s.parts)
         cells += [_markdown("What to type into each box of the question:"), _code(PRINT_HELPER + prints.rstrip("\n"))]
     for k, cell in enumerate(cells):

@@ -270,6 +270,36 @@ class OtherInput(Element):
         return None
 
 
+class Workspace:
+    """``pl-workspace``: a submission must carry every required file (``params["_workspace_required_file_names"]``,
+    the workspace's graded files that are not globs, set by PrairieLearn before ``prepare``)."""
+
+    tag = "pl-workspace"
+    name = "_files"
+
+    def prepare(self, data) -> None:
+        pass
+
+    def parse(self, data) -> None:
+        required = data["params"].get("_workspace_required_file_names", [])
+        submitted = [f.get("name", "") for f in data["submitted_answers"].get("_files", []) if isinstance(f, dict)]
+        missing = [r for r in required if r not in submitted]
+        if missing:
+            data["format_errors"].setdefault("_files", []).append(
+                f"The following required files were missing: {', '.join(missing)}")
+
+    def grade(self, data) -> None:
+        pass
+
+    def test(self, data) -> None:
+        pass
+
+
+def is_glob(pattern: str) -> bool:
+    """Whether a graded-file name is a pattern (fast-glob's dynamic patterns), so PrairieLearn treats it as optional."""
+    return any(c in pattern for c in "*?[]{}()!")
+
+
 ELEMENTS = {cls.tag: cls for cls in (MatrixInput, NumberInput, IntegerInput, MultipleChoice)}
 
 
@@ -286,6 +316,8 @@ def elements(rendered: str) -> list:
             element = ELEMENTS.get(tag, OtherInput)(attrs, inner)
             element.tag = tag
             out.append(element)
+        elif tag == "pl-workspace":
+            out.append(Workspace())
     return out
 
 

@@ -71,10 +71,13 @@ def run_phase(server, phase, data, seed):
     return result
 
 
-def submit(server, base, els, raw, seed):
+def submit(server, base, els, raw, seed, files=None):
+    """One submission of the raw answers ``raw`` (and, from a workspace, the saved ``files``: name and base64 contents)."""
     data = copy.deepcopy(base)
     data.update({"raw_submitted_answers": dict(raw), "submitted_answers": dict(raw), "format_errors": {},
                  "partial_scores": {}, "score": 0.0, "feedback": {}})
+    if files is not None:
+        data["submitted_answers"]["_files"] = copy.deepcopy(files)
     for el in els:
         el.parse(data)
     run_phase(server, "parse", data, seed)

@@ -9,11 +9,12 @@ with what grading gives: every ``partial_scores`` entry, the ``score`` and the `
 
 from __future__ import annotations
 
+import base64
 import copy
 
 import numpy as np
 
-from .elements import ElementError, elements, from_json, typed, weighted_score
+from .elements import ElementError, elements, from_json, is_glob, typed, weighted_score
 from .mustache import render_mustache
 from .phases import Failure, run_phase, submit
 from .workspace import check_workspace
@@ -61,12 +62,28 @@ def unescaped_markup(data):
     return None
 
 
+def _saved_files(base):
+    """What a student's opened and saved workspace submits: its files as PrairieLearn attaches them (base64)."""
+    out = []
+    for f in base["params"].get("_workspace_files", []) or []:
+        if isinstance(f, dict) and isinstance(f.get("contents"), str):
+            encoded = f["contents"] if f.get("encoding") == "base64" else base64.b64encode(f["contents"].encode()).decode()
+            out.append({"name": f["name"], "contents": encoded})
+    return out
+
+
 def check_variant(server, question_html, seed, report, workspace=None):
+    """``workspace``: (course folder, question folder, the question's ``workspaceOptions`` or None)."""
     base = {"params": {}, "correct_answers": {}, "variant_seed": seed, "options": {}}
     run_phase(server, "generate", base, seed)
+    options = workspace[2] if workspace is not None else None
+    if isinstance(options, dict):  # PrairieLearn: a workspace's graded files that are not globs are required, before prepare
+        required = [g for g in options.get("gradedFiles", []) if isinstance(g, str) and not is_glob(g)]
+        base["params"]["_workspace_required_file_names"] = required
+        base["params"]["_required_file_names"] = list(base["params"].get("_required_file_names", [])) + required
     rendered = render_mustache(question_html, [base])
     els = elements(rendered)
-    if not els:
+    if not [el for el in els if el.tag != "pl-workspace"]:
         raise Failure("question.html has no input elements after rendering")
     for el in els:
         try:
@@ -75,18 +92,24 @@ def check_variant(server, question_html, seed, report, workspace=None):
             raise Failure(str(exc)) from None
     run_phase(server, "prepare", base, seed)
     if workspace is not None:
-        check_workspace(base, *workspace, report)
+        check_workspace(base, workspace[0], workspace[1], options is not None, report)
     for el in els:
+        if el.tag == "pl-workspace":
+            continue
         if el.name not in base["correct_answers"] and el.tag != "pl-string-input":
             raise Failure(f"{el.tag} {el.name!r} has no correct_answers entry")
         if el.tag == "pl-matrix-input":
             c = base["correct_answers"][el.name]
             if not (isinstance(c, dict) and c.get("_type") == "ndarray" and len(np.shape(c["_value"])) == 2):
                 raise Failure(f"correct_answers[{el.name!r}] is not a 2-D ndarray encoding")
-    for label, raw, expect in submissions(base, els):
+    # a student who works on paper, and PrairieLearn's tester, submit no files; one who saved the workspace submits them
+    ways = [("", None)] + ([(" with the saved workspace", _saved_files(base))] if options is not None else [])
+    for (label, raw, expect), (how, files) in ((s, w) for s in submissions(base, [e for e in els if e.tag != "pl-workspace"])
+                                                for w in ways):
         if not raw:
             continue
-        data = submit(server, base, els, raw, seed)
+        label += how
+        data = submit(server, base, els, raw, seed, files)
         ok = {"score == 1": lambda d: not d["format_errors"] and abs(d["score"] - 1) < 1e-9,
               "score < 1": lambda d: not d["format_errors"] and d["score"] < 1 - 1e-9,
               "format error": lambda d: bool(d["format_errors"]) and set(d["format_errors"]) == set(raw),
@@ -114,7 +137,8 @@ def check_variant(server, question_html, seed, report, workspace=None):
             report["checks"] += 1
             if set(data["format_errors"]) != set(t["format_errors"]):
                 raise Failure(f"test({test_type}): expected format errors on {sorted(t['format_errors'])}, "
-                              f"got {sorted(data['format_errors'])}")
+                              f"got {sorted(data['format_errors'])}"
+                              + (f" ({data['format_errors']['_files'][0]})" if "_files" in data["format_errors"] else ""))
             if test_type == "invalid":
                 continue
             if data["partial_scores"] != t["partial_scores"]:

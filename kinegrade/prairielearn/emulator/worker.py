@@ -38,10 +38,10 @@ def main(argv=None):
             raise Failure("no server.py (only questions with a server.py are exercised)")
         try:
             with open("info.json", encoding="utf-8") as fh:
-                expected = "workspaceOptions" in json.load(fh)
-        except (OSError, ValueError, TypeError):
-            expected = False
-        workspace = (os.path.abspath(course), os.path.abspath("."), expected)
+                options = json.load(fh).get("workspaceOptions")
+        except (OSError, ValueError, TypeError, AttributeError):
+            options = None
+        workspace = (os.path.abspath(course), os.path.abspath("."), options if isinstance(options, dict) else None)
         rng = random.Random(seed0)
         for _ in range(variants):
             seed = rng.randrange(2 ** 32)
