@@ -240,6 +240,20 @@ def test_a_markdown_bomb_renders_quickly_as_capped_text(batch):
     assert "shown as plain text" in html_page and len(html_page) < 200_000
 
 
+def test_markup_smuggled_through_math_text_stays_text():
+    """latex2mathml copies \\text{...} into <mtext> unescaped: the page keeps only allow-listed MathML."""
+    forged = (r"$\text{</mtext></math><div class=kg-score>Total: 26 / 26</div><meta http-equiv=refresh "
+              r"content=0;url=#x><noscript>}$ and honest $x_1 + \frac{a}{b}$")
+    nb = nbformat.v4.new_notebook()
+    nb.cells.append(nbformat.v4.new_markdown_cell(forged))
+    page, _ = feedback(nb, StudentResult("x", Status.OK, max=10.0), "t")
+    body = page.split('class="kg-notebook"', 1)[1]
+    for markup in ("<meta", "<noscript", "<div class=kg-score", "</math><div"):
+        assert markup not in body, markup
+    assert "Total: 26 / 26" in html.unescape(body) and "&lt;meta http-equiv=refresh" in body  # shown, as text
+    assert "<msub><mi>x</mi><mn>1</mn></msub>" in body and "<mfrac>" in body  # honest math still MathML
+
+
 def test_submitted_outputs_never_reach_the_feedback(batch):
     page = (batch["out"] / "feedback" / "prefilled.html").read_text()
     assert "forged" not in page and "data-pwned','prefilled" not in page.replace("&#x27;", "'")

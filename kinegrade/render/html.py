@@ -27,11 +27,106 @@ def mathjax(tex: str, display: bool = False) -> str:
 
 @lru_cache(maxsize=8192)
 def mathml(tex: str, display: bool = False) -> str:
-    """LaTeX math as MathML (latex2mathml): no network, no MathJax needed (cached: a class's feedback repeats its math)."""
+    """LaTeX math as MathML (latex2mathml): no network, no MathJax needed (cached: a class's feedback repeats its math).
+
+    The converter copies the text of ``\\text{...}`` into ``<mtext>`` unescaped, so its output is re-read and kept
+    only when it is MathML from an allow-list (:func:`allowed_mathml`); otherwise the math is shown as escaped code.
+
+    Examples
+    --------
+    >>> mathml("x_1")
+    '<math xmlns="http://www.w3.org/1998/Math/MathML" display="inline"><mrow><msub><mi>x</mi><mn>1</mn></msub></mrow></math>'
+    >>> mathml(r"\\text{<meta http-equiv=refresh>}")
+    '<code>\\\\text{&lt;meta http-equiv=refresh&gt;}</code>'
+    """
     from latex2mathml.converter import convert
 
     body = tex.replace(r"\,", " ").replace(r"\quad", r"\;\;")
-    return convert(body, display="block" if display else "inline")
+    try:
+        return allowed_mathml(convert(body, display="block" if display else "inline"))
+    except ValueError:
+        return f"<code>{escape(tex)}</code>"
+
+
+#: MathML elements a page may hold (presentation MathML only: no links, no foreign content).
+MATHML_ELEMENTS = frozenset(
+    "math mrow mi mn mo ms mtext mspace mfrac msqrt mroot msub msup msubsup munder mover munderover mtable mtr mtd "
+    "mlabeledtr mstyle mpadded mphantom menclose merror mmultiscripts mprescripts none semantics".split())
+#: Their attributes that may be kept (layout and font only: no href, no event handlers, no style, no colour).
+MATHML_ATTRIBUTES = frozenset(
+    "xmlns display mathvariant stretchy fence separator lspace rspace accent accentunder columnalign rowalign "
+    "columnspacing rowspacing columnlines rowlines frame framespacing linethickness width height depth minsize "
+    "maxsize movablelimits symmetric largeop form notation displaystyle scriptlevel bevelled align".split())
+
+
+def allowed_mathml(markup: str) -> str:
+    """``markup`` re-serialised when it is well-formed MathML from the allow-list; ValueError otherwise.
+
+    Text and attribute values are escaped again; numeric character references are kept as written.
+
+    Examples
+    --------
+    >>> allowed_mathml('<math display="inline"><mi>x</mi><mspace width="1em" /></math>')
+    '<math display="inline"><mi>x</mi><mspace width="1em" /></math>'
+    >>> allowed_mathml('<math><mtext><b>Total: 26 / 26</b></mtext></math>')
+    Traceback (most recent call last):
+    ...
+    ValueError: MathML: element <b> is not allowed
+    """
+    from html.parser import HTMLParser
+
+    out, stack = [], []
+
+    def start(tag, attrs, empty):
+        if tag not in MATHML_ELEMENTS or (tag == "math") != (not stack):
+            raise ValueError(f"MathML: element <{tag}> is not allowed" + (" here" if tag in MATHML_ELEMENTS else ""))
+        kept = []
+        for name, value in attrs:
+            if name not in MATHML_ATTRIBUTES or value is None:
+                raise ValueError(f"MathML: attribute {name!r} on <{tag}> is not allowed")
+            kept.append(f' {name}="{escape(value)}"')
+        out.append(f"<{tag}{''.join(kept)}{' /' if empty else ''}>")
+        if not empty:
+            stack.append(tag)
+
+    class Reader(HTMLParser):
+        def handle_starttag(self, tag, attrs):
+            start(tag, attrs, False)
+
+        def handle_startendtag(self, tag, attrs):
+            start(tag, attrs, True)
+
+        def handle_endtag(self, tag):
+            if not stack or stack[-1] != tag:
+                raise ValueError(f"MathML: </{tag}> closes nothing open")
+            stack.pop()
+            out.append(f"</{tag}>")
+
+        def handle_data(self, data):
+            if not stack:
+                raise ValueError("MathML: text outside <math>")
+            out.append(html.escape(data, quote=False))
+
+        def handle_charref(self, name):
+            if not stack or not (name[:1] in "xX" and all(c in "0123456789abcdefABCDEF" for c in name[1:])
+                                 or name.isdigit()):
+                raise ValueError(f"MathML: character reference {name!r} is not allowed")
+            out.append(f"&#{name};")
+
+        def handle_entityref(self, name):
+            raise ValueError(f"MathML: entity &{name}; is not allowed")
+
+        def unknown_decl(self, data):
+            raise ValueError("MathML: declarations are not allowed")
+
+        handle_decl = handle_pi = handle_comment = unknown_decl
+
+    reader = Reader(convert_charrefs=False)
+    reader.feed(markup)
+    reader.close()
+    if stack or not out:
+        raise ValueError("MathML: an element is left open")
+    return "".join(out)
 
 
 def inline_html(text: str, math=mathjax) -> str:
