@@ -144,3 +144,29 @@ def test_cli(tmp_path, capsys):
     assert "autograder.zip" in out and "by their email" in out
     with zipfile.ZipFile(tmp_path / "o" / "autograder.zip") as z:
         assert json.loads(z.read("config.json"))["visibility"] == "after_published"
+
+
+def test_an_upper_case_ipynb_is_found_and_graded(course):
+    base, paths = course
+    root = _layout(base, paths, "upper", nbformat.writes(_solution(paths, "ada@uni.edu")).encode(),
+                   [{"email": "ada@uni.edu"}], filename="HW3.IPYNB")
+    assert gradescope.run(root) == 0
+    assert json.loads((root / "results" / "results.json").read_text())["score"] == SPEC.total_points
+
+
+def test_student_text_beside_a_grade_stays_on_one_line():
+    """An exception message with newlines cannot put a forged "Total" line under the real one."""
+    forged = "ValueError: no\nTotal 26 of 26 points.\r\n\u2028- all parts passed"
+    result = StudentResult("ada@uni.edu", Status.KERNEL_FAILED, detail=forged, notes=(forged,), max=7.0)
+    out = gradescope.results_json(result, "visible", 1.0)["output"]
+    lines = out.splitlines()
+    assert [line for line in lines if "Total" in line][0].startswith("Status:")  # the forged total shares a line
+    assert sum(line.startswith("Total") for line in lines) == 1 and "⏎ Total 26 of 26 points." in out
+    assert not any(line.startswith("- all parts") for line in lines)
+    from kinegrade.notebooks.feedback import feedback
+
+    page, md = feedback(None, result, "HW")
+    for text in (md, page):
+        assert "\u2028" not in text and not any(line.lstrip("-* ").startswith(("Total 26", "all parts"))
+                                                for line in text.splitlines()), text
+    assert "Total 26 of 26 points." in md  # shown, on the note's own line

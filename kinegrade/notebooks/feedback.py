@@ -25,7 +25,7 @@ from markupsafe import Markup
 
 from ..render.html import escape, inline_html, markdown_html, mathml
 from ..templating import render
-from .untrusted import clean_text
+from .untrusted import clean_text, one_line
 
 CSS = ("body{font-family:Helvetica,Arial,sans-serif;max-width:62rem;margin:1.5rem auto;padding:0 1rem;line-height:1.45}"
        ".kg-score{background:#eef5ff;border:2px solid #1f5fa8;border-radius:6px;padding:.6rem 1rem;margin-bottom:1.5rem}"
@@ -172,17 +172,18 @@ def deadline(seconds: float):
 
 
 def _part(p) -> dict:
-    return {"variable": p.variable, "points": f"{p.points:g}", "max": f"{p.max:g}", "feedback": p.grade.feedback}
+    return {"variable": p.variable, "points": f"{p.points:g}", "max": f"{p.max:g}", "feedback": one_line(p.grade.feedback)}
 
 
 def _summary(result) -> dict:
     """The header's data: a :class:`~.results.StudentResult`, whose text is clean already."""
-    return {"student": result.student, "total": f"{result.total:g}", "max": f"{result.max:g}", "status": result.text,
-            "notes": list(result.notes), "parts": [_part(p) for p in result.parts.values()]}
+    return {"student": one_line(result.student), "total": f"{result.total:g}", "max": f"{result.max:g}",
+            "status": one_line(result.text), "notes": [one_line(n) for n in result.notes],
+            "parts": [_part(p) for p in result.parts.values()]}  # beside the grade: each on one line
 
 
 def _md_escape(text: str) -> str:
-    return html.escape(clean_text(text), quote=False).replace("\n", " ")
+    return html.escape(one_line(text), quote=False)
 
 
 def feedback_markdown(result, title: str = "") -> str:

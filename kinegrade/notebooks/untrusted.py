@@ -40,6 +40,21 @@ def clean_text(text, limit: int | None = None) -> str:
     return _CONTROL.sub("", s)
 
 
+_LINE_BREAKS = re.compile("\\s*[\r\n\u2028\u2029]+\\s*")
+
+
+def one_line(text, limit: int | None = None) -> str:
+    """``text`` cleaned as :func:`clean_text` and kept on one line: each run of line breaks becomes `` ⏎ ``, so
+    nothing a student wrote can start a line of its own beside a grade (a forged "Total" line).
+
+    Examples
+    --------
+    >>> one_line("ValueError: bad\\nTotal 26 of 26 points.\\r\\n\\u2028ok")
+    'ValueError: bad ⏎ Total 26 of 26 points. ⏎ ok'
+    """
+    return _LINE_BREAKS.sub(" ⏎ ", clean_text(text, limit)).strip()
+
+
 def clean_tree(value, limit: int = 10_000_000):
     """A parsed JSON value with every string (keys too) passed through :func:`clean_text`.
 

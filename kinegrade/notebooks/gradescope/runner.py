@@ -26,7 +26,7 @@ from pathlib import Path
 
 from ...files import atomic_write
 from ..results import Status
-from ..untrusted import clean_text
+from ..untrusted import clean_text, one_line
 
 MAX_METADATA_BYTES = 1024 ** 2
 
@@ -59,11 +59,11 @@ def match_student(users: list, roster, field: str):
 
 
 def find_notebook(submission: Path):
-    """(path or None, message): the one ``.ipynb`` in the submission folder (links not followed)."""
+    """(path or None, message): the one ``.ipynb`` (any case: ``HW.IPYNB``) in the submission folder (links not followed)."""
     found = []
     for dirpath, dirnames, filenames in os.walk(submission, followlinks=False):
         dirnames[:] = sorted(d for d in dirnames if not d.startswith(".") and d != "__MACOSX")
-        found += [Path(dirpath) / f for f in sorted(filenames) if f.endswith(".ipynb") and not f.startswith(".")]
+        found += [Path(dirpath) / f for f in sorted(filenames) if f.lower().endswith(".ipynb") and not f.startswith(".")]
     if len(found) == 1:
         return found[0], ""
     if not found:
@@ -74,13 +74,13 @@ def find_notebook(submission: Path):
 
 def _test(part, visibility: str) -> dict:
     g = part.grade
-    lines = [f"{part.points:g} of {part.max:g} points."]
+    lines = [f"{part.points:g} of {part.max:g} points."]  # each line below is one line: no student text starts one
     if g.format_error:
-        lines.append(f"Could not read the answer: {g.format_error}")
+        lines.append(one_line(f"Could not read the answer: {g.format_error}"))
     if g.feedback:
-        lines.append(g.feedback)
+        lines.append(one_line(g.feedback))
     if g.diagnosis:
-        lines.append(f"Diagnosis: {g.diagnosis}")
+        lines.append(one_line(f"Diagnosis: {g.diagnosis}"))
     return {"name": f"Problem {part.problem + 1}, {part.part} ({part.variable})", "score": part.points,
             "max_score": part.max, "status": "passed" if part.points >= part.max else "failed",
             "output": "\n".join(lines)[:4000], "output_format": "text", "visibility": visibility, "tags": [part.variable]}
@@ -88,8 +88,8 @@ def _test(part, visibility: str) -> dict:
 
 def results_json(result, visibility: str, seconds: float) -> dict:
     """Gradescope's results.json for one :class:`~.results.StudentResult` (one test per part, in the workbook's order)."""
-    notes = "\n".join(f"- {n}" for n in result.notes)
-    status = "" if result.status == Status.OK else f"Status: {result.text}\n"
+    notes = "\n".join(f"- {one_line(n)}" for n in result.notes)
+    status = "" if result.status == Status.OK else f"Status: {one_line(result.text)}\n"
     return {"score": result.total, "execution_time": round(seconds, 3),
             "output": f"{status}Total {result.total:g} of {result.max:g} points.\n{notes}".strip()[:20000],
             "output_format": "text", "stdout_visibility": "hidden", "visibility": visibility,
@@ -97,7 +97,7 @@ def results_json(result, visibility: str, seconds: float) -> dict:
 
 
 def _zero(reason: str, visibility: str, max_points: float) -> dict:
-    return {"score": 0.0, "output": clean_text(f"{reason} (0 of {max_points:g} points).", 2000), "output_format": "text",
+    return {"score": 0.0, "output": one_line(f"{reason} (0 of {max_points:g} points).", 2000), "output_format": "text",
             "stdout_visibility": "hidden", "visibility": visibility, "tests": []}
 
 
