@@ -254,6 +254,26 @@ def test_markup_smuggled_through_math_text_stays_text():
     assert "<msub><mi>x</mi><mn>1</mn></msub>" in body and "<mfrac>" in body  # honest math still MathML
 
 
+def test_a_png_claiming_huge_dimensions_is_not_shown():
+    """A PNG of a few KB can claim 16000×16000 pixels (gigabytes in the browser that opens the page)."""
+    import base64
+    import struct
+    import zlib
+
+    def png(width, height):
+        chunk = lambda kind, data: struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+        return base64.b64encode(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0))
+                                + chunk(b"IDAT", zlib.compress(b"\0" * (width + 1) * min(height, 4))) + chunk(b"IEND", b"")).decode()
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells.append(nbformat.v4.new_code_cell("plot()", outputs=[
+        nbformat.v4.new_output("display_data", data={"image/png": png(16000, 16000), "text/plain": "<Figure>"}),
+        nbformat.v4.new_output("display_data", data={"image/png": png(64, 48)})]))
+    page, _ = feedback(nb, StudentResult("x", Status.OK, max=1.0), "t")
+    assert page.count("<img") == 1 and png(64, 48) in page and png(16000, 16000) not in page
+    assert "(output of type image/png not shown)" in page
+
+
 def test_submitted_outputs_never_reach_the_feedback(batch):
     page = (batch["out"] / "feedback" / "prefilled.html").read_text()
     assert "forged" not in page and "data-pwned','prefilled" not in page.replace("&#x27;", "'")

@@ -45,6 +45,7 @@ MAX_SOURCE = 20_000          # characters of one code cell shown
 MAX_TEXT_OUTPUT = 50_000     # characters of one output shown
 MAX_MATH = 500               # characters of one math span converted to MathML
 MAX_IMAGE = 2 * 1024 ** 2    # bytes of one PNG
+MAX_PIXELS = 4096            # pixels of one PNG's width and of its height (checked in its header)
 MAX_CELLS = 400
 MAX_PAGE = 3_000_000         # characters of rendered notebook, in all
 RENDER_SECONDS = 20.0
@@ -72,7 +73,10 @@ def _png(data) -> str | None:
         raw = base64.b64decode("".join(data.split()), validate=True)
     except (binascii.Error, ValueError):
         return None
-    if not raw.startswith(_PNG) or len(raw) > MAX_IMAGE:
+    if not raw.startswith(_PNG) or len(raw) > MAX_IMAGE or raw[12:16] != b"IHDR" or len(raw) < 24:
+        return None
+    width, height = int.from_bytes(raw[16:20], "big"), int.from_bytes(raw[20:24], "big")
+    if not (0 < width <= MAX_PIXELS and 0 < height <= MAX_PIXELS):  # a few KB can claim 16000×16000: a browser bomb
         return None
     return base64.b64encode(raw).decode("ascii")
 
@@ -97,7 +101,7 @@ def _output(out) -> dict:
         return {"kind": "image", "text": None, "image": image, "note": None}
     text = _text(data.get("text/plain")) if "text/plain" in data else None
     hidden = sorted(k for k in data if k in ("text/html", "application/javascript", "image/svg+xml", "text/latex",
-                                             "text/markdown", "image/jpeg", "image/gif"))
+                                             "text/markdown", "image/jpeg", "image/gif", "image/png"))  # a PNG: refused
     note = f"(output of type {', '.join(hidden)} not shown)" if hidden else None
     return {"kind": "display", "text": text, "image": None, "note": note}
 
