@@ -111,3 +111,38 @@ def test_without_a_zygote_the_kernel_starts_the_old_way(monkeypatch):
     monkeypatch.setattr("kinegrade.notebooks.sandbox.zygote.zygote_for", lambda python: None)
     with Kernel(KernelSpec.of("bwrap", LIMITS, forked=True)) as k:
         assert k.holder is None and k.execute("x = 1").status == "ok"
+
+
+DENY_PROBE = r'''
+import ctypes, json, platform
+from kinegrade_denied import DENIED
+libc = ctypes.CDLL(None, use_errno=True)
+column = 0 if platform.machine() == "x86_64" else 1
+got = {}
+for name, numbers in DENIED.items():
+    ctypes.set_errno(0)
+    # add_key("user", "k", "secret", 6, KEY_SPEC_USER_KEYRING) and null or zero arguments for the rest
+    args = (b"user", b"kinegrade-probe", b"secret", 6, -4) if name == "add_key" else (0, 0, 0, 0, 0)
+    rc = libc.syscall(numbers[column], *args)
+    got[name] = (rc, ctypes.get_errno())
+print(json.dumps(got))
+'''
+
+
+@pytest.mark.parametrize("forked", [False, True])
+def test_the_deny_list_is_refused_one_call_at_a_time(forked):
+    """Each call in seccomp.DENIED returns its errno inside the sandbox (add_key would succeed without the filter,
+    io_uring_setup and perf_event_open would fail with EFAULT), and an honest kernel still computes."""
+    import errno
+
+    from kinegrade.notebooks.sandbox import seccomp
+
+    table = "DENIED = " + repr({k: v for k, v in seccomp.DENIED.items()}) + "\n"
+    with Kernel(KernelSpec.of("bwrap", LIMITS, {"kinegrade_denied.py": table.encode()}, forked=forked)) as kernel:
+        run = kernel.execute(DENY_PROBE)
+        assert run.status == "ok", run.error
+        got = json.loads("".join(o.get("text", "") for o in run.outputs))
+        assert got == {name: [-1, numbers[2]] for name, numbers in seccomp.DENIED.items()}, got
+        assert got["io_uring_setup"][1] == errno.ENOSYS and got["add_key"][1] == errno.EPERM
+        run = kernel.execute("import numpy as np\nprint(int(np.eye(3).sum() * 2))")
+        assert run.status == "ok" and "6" in "".join(o.get("text", "") for o in run.outputs)
