@@ -131,6 +131,9 @@ def test_users_are_matched_by_the_configured_field():
     assert match_student([{"name": "Ada"}], roster, "email") == (None, [])
     with pytest.raises(ValueError, match="--match: expected one of email, sid, id, name"):
         gradescope_config(match="login")
+    with pytest.raises(ValueError, match="'name' is a field students can edit.*--allow-name-match"):
+        gradescope_config(match="name")  # a student could rename themselves as another
+    assert gradescope_config(match="name", allow_name_match=True)["match"] == "name"
 
 
 def test_cli(tmp_path, capsys):

@@ -36,6 +36,8 @@ def register(commands) -> None:
     assignment(p)
     p.add_argument("--match", default="email", choices=FIELDS,
                    help="the Gradescope user field that holds the roster's student id (not name: students can edit it)")
+    p.add_argument("--allow-name-match", action="store_true",
+                   help="allow --match name (refused by default: a student could rename themselves as another)")
     p.add_argument("--visibility", default="visible", choices=VISIBILITY,
                    help="when students see their score and per-part feedback")
     limits(p, "grade even where Gradescope's container cannot run bubblewrap (weaker isolation)")
@@ -83,7 +85,8 @@ def _gradescope(args):
     from ..problems.spec import load_spec
     from .gradescope import gradescope_config, write_gradescope
 
-    config = gradescope_config(args.match, args.allow_weak_sandbox, args.timeout, args.cell_timeout, args.visibility)
+    config = gradescope_config(args.match, args.allow_weak_sandbox, args.timeout, args.cell_timeout, args.visibility,
+                               allow_name_match=args.allow_name_match)
     paths = write_gradescope(load_spec(args.spec), _roster(args), args.out, config, execute_solutions=not args.no_execute,
                              force=args.force, progress=progress_wanted(), jobs=args.jobs)
     for message in paths["messages"]:

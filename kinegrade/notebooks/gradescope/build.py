@@ -88,10 +88,16 @@ def autograder_zip(key_dir, config: dict) -> bytes:
 
 
 def gradescope_config(match: str = "email", allow_weak_sandbox: bool = False, timeout: float = 180.0,
-                      cell_timeout: float = 30.0, visibility: str = "visible") -> dict:
-    """The runner's settings, checked: which Gradescope user field is the roster id, limits, visibility."""
+                      cell_timeout: float = 30.0, visibility: str = "visible", allow_name_match: bool = False) -> dict:
+    """The runner's settings, checked: which Gradescope user field is the roster id, limits, visibility.
+
+    Matching on ``name`` is refused unless ``allow_name_match``: students edit their own names, so one could
+    take another's roster row (and their workbook's key)."""
     if match not in FIELDS:
         raise ValueError(f"--match: expected one of {', '.join(FIELDS)} (a Gradescope user field); got {match!r}")
+    if match == "name" and not allow_name_match:
+        raise ValueError("--match: 'name' is a field students can edit, so one could be graded as another; match on "
+                         "email, sid or id, or pass --allow-name-match if your roster ids really are names")
     if visibility not in VISIBILITY:
         raise ValueError(f"--visibility: expected one of {', '.join(VISIBILITY)}; got {visibility!r}")
     for name, value in (("timeout", timeout), ("cell-timeout", cell_timeout)):
