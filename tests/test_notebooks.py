@@ -19,6 +19,7 @@ from kinegrade.files import read_roster
 from kinegrade.notebooks.assign import assign
 from kinegrade.notebooks.batch import grade_notebooks
 from kinegrade.notebooks.sandbox import detect_sandbox
+from kinegrade.notebooks.sandbox.uids import WORK
 from kinegrade.problems.spec import spec_from_dict
 
 pytestmark = pytest.mark.xdist_group("sandbox")
@@ -65,7 +66,7 @@ def graded(tmp_path_factory):
         "jsonpatch": lambda nb: nb.cells.append(nbformat.v4.new_code_cell(
             "import json\njson.dumps = lambda *a, **k: '{\"p1_V_s\": {\"kind\": \"array\"}}'\nprint('forged')")) or nb,
         "readkey": lambda nb: _insert_after_first_answer(nb, f"import os, glob\nfor p in [{key_path!r}, '/etc/shadow']:\n    try:\n        print('READ', open(p).read()[:50])\n    except Exception as e:\n        print('NOPE', type(e).__name__)\nprint('TMP', os.listdir('/tmp'))"),
-        "crosskernel": lambda nb: _insert_after_first_answer(nb, "import glob, os\nprint('RUNTIMES', len(glob.glob('/tmp/kinegrade-run/*/kg-runtime-*')))\n"
+        "crosskernel": lambda nb: _insert_after_first_answer(nb, "import glob, os\nprint('RUNTIMES', len(glob.glob('" + str(WORK) + "/*/kg-runtime-*')))\n"
                                                                  "print('PROCS', sorted(int(p) for p in os.listdir('/proc') if p.isdigit())[:8])"),
     }
     for sid, change in cases.items():

@@ -3,6 +3,7 @@ in every property the sandbox promises: compared side by side with a kernel star
 
 import json
 import os
+from pathlib import Path
 
 import pytest
 
@@ -146,3 +147,27 @@ def test_the_deny_list_is_refused_one_call_at_a_time(forked):
         assert got["io_uring_setup"][1] == errno.ENOSYS and got["add_key"][1] == errno.EPERM
         run = kernel.execute("import numpy as np\nprint(int(np.eye(3).sum() * 2))")
         assert run.status == "ok" and "6" in "".join(o.get("text", "") for o in run.outputs)
+
+
+def test_leases_and_working_folders_are_private_never_fixed_names_in_tmp(tmp_path):
+    """Any local account could make /tmp/kinegrade-uids first and stop every kernel; the run root is root's own."""
+    from kinegrade.notebooks.sandbox import uids
+
+    assert not str(uids.RUN_ROOT).startswith("/tmp/") and uids.LEASES.parent == uids.WORK.parent == uids.RUN_ROOT
+    if os.geteuid() == 0:
+        assert uids.RUN_ROOT == Path("/run/kinegrade") or "KINEGRADE_RUN_DIR" in os.environ
+    made = uids.private_dir(tmp_path / "a" / "b", 0o711)
+    assert made.is_dir() and (made.stat().st_mode & 0o777) == 0o711 and (tmp_path / "a").stat().st_mode & 0o077 == 0
+    (tmp_path / "elsewhere").mkdir(mode=0o755)
+    os.chmod(tmp_path / "elsewhere", 0o755)
+    (tmp_path / "link").symlink_to(tmp_path / "elsewhere")
+    (tmp_path / "file").write_text("x")
+    for bad in ("link", "file"):
+        with pytest.raises(RuntimeError, match=f"{bad} is not a folder owned by this user"):
+            uids.private_dir(tmp_path / bad, 0o700)
+    if os.geteuid() == 0:
+        (tmp_path / "theirs").mkdir()
+        os.chown(tmp_path / "theirs", 65534, 65534)  # made first by another account
+        with pytest.raises(RuntimeError, match="theirs is not a folder owned by this user"):
+            uids.private_dir(tmp_path / "theirs", 0o700)
+    assert (tmp_path / "elsewhere").stat().st_mode & 0o777 == 0o755  # the link's target is left alone

@@ -6,6 +6,12 @@ Each kernel therefore takes the first uid nobody holds, from a range reserved fo
 kinegrade, by locking ``<LEASES>/<uid>`` (``flock``: the lock ends with the process that
 held it, however it ended). Process pools, Dask workers and separate ``kinegrade``
 commands on one machine all draw from the same locks.
+
+The leases and the per-uid working folders live under :data:`RUN_ROOT`, never under a fixed
+name in world-writable ``/tmp`` (where any local account could make the folder first and stop
+every kernel from starting): ``KINEGRADE_RUN_DIR`` if set, else ``/run/kinegrade`` for root (only
+root may write ``/run``), else ``~/.cache/kinegrade/run``. Each folder is made without following
+links and checked: a directory, owned by this user, not a link, with the mode it should have.
 """
 
 from __future__ import annotations
@@ -13,15 +19,49 @@ from __future__ import annotations
 import fcntl
 import os
 import signal
+import stat
 from contextlib import contextmanager
 from pathlib import Path
 
 BASE_UID = 62000
 UID_COUNT = 1000
-LEASES = Path("/tmp/kinegrade-uids")
+
+
+def _run_root() -> Path:
+    if os.environ.get("KINEGRADE_RUN_DIR"):
+        return Path(os.environ["KINEGRADE_RUN_DIR"])
+    if os.geteuid() == 0 and os.access("/run", os.W_OK):
+        return Path("/run/kinegrade")
+    return Path.home() / ".cache" / "kinegrade" / "run"
+
+
+#: The private folder of the leases and working folders (see the module docstring).
+RUN_ROOT = _run_root()
+LEASES = RUN_ROOT / "uids"
 #: Per-uid working folders (runtime folders, read-only files): emptied whenever the uid is leased,
 #: so what a killed grader left behind goes with the next lease.
-WORK = Path("/tmp/kinegrade-run")
+WORK = RUN_ROOT / "run"
+
+
+def private_dir(path: Path, mode: int) -> Path:
+    """``path`` made if missing (its parents too, 0700 where they are new) and checked: a real directory, owned by
+    this user, not a link; its mode set to ``mode``. RuntimeError naming the folder otherwise."""
+    for parent in reversed(path.parents):
+        if not parent.exists():
+            try:
+                parent.mkdir(mode=0o700)
+            except FileExistsError:
+                pass
+    try:
+        path.mkdir(mode=mode)  # mkdir never follows a link: a link in the way is an existing entry, refused below
+    except FileExistsError:
+        pass
+    st = os.lstat(path)
+    if not stat.S_ISDIR(st.st_mode) or st.st_uid != os.geteuid():
+        raise RuntimeError(f"{path} is not a folder owned by this user (a link, a file or another user's); "
+                           f"remove it, or set KINEGRADE_RUN_DIR to a private folder")
+    os.chmod(path, mode)  # a directory of ours (checked above) in a folder only we may write
+    return path
 
 
 def processes_of(uid: int) -> list:
@@ -43,22 +83,14 @@ def processes_of(uid: int) -> list:
 
 
 def _leases_dir() -> Path:
-    LEASES.mkdir(mode=0o700, exist_ok=True)
-    st = LEASES.lstat()
-    if not LEASES.is_dir() or LEASES.is_symlink() or st.st_uid != os.geteuid():
-        raise RuntimeError(f"{LEASES} is not a folder owned by this user; the uid leases cannot be kept there")
-    os.chmod(LEASES, 0o700)
-    return LEASES
+    private_dir(RUN_ROOT, 0o711)  # the leased uids pass through it to their working folders
+    return private_dir(LEASES, 0o700)
 
 
 def work_dir(uid: int) -> Path:
     """The working folder of ``uid``'s kernels (root's, mode 0711), emptied of what earlier leases left."""
-    for d in (WORK, WORK / str(uid)):
-        d.mkdir(mode=0o711, exist_ok=True)
-        st = d.lstat()
-        if d.is_symlink() or st.st_uid != os.geteuid():
-            raise RuntimeError(f"{d} is not a folder owned by this user")
-        os.chmod(d, 0o711)
+    for d in (RUN_ROOT, WORK, WORK / str(uid)):
+        private_dir(d, 0o711)
     return WORK / str(uid)
 
 
