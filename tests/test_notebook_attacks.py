@@ -428,7 +428,9 @@ def test_weak_fallback_has_a_private_proc_and_cannot_read_solutions(tmp_path):
     nbformat.write(nb, subs / "peek.ipynb")
     with pytest.raises(ValueError, match="--allow-weak-sandbox"):
         grade_notebooks(subs, paths["key"], tmp_path / "out", sandbox=kind, progress=False)
-    r = grade_notebooks(subs, paths["key"], tmp_path / "out", jobs=2, timeout=40, cell_timeout=4, sandbox=kind,
+    # Nothing here loops: the limits are generous, so a weak kernel (no zygote: numpy and scipy imported in the
+    # first cell) still finishes on a loaded machine (4 s per cell, the likely cause of its failures beside another run).
+    r = grade_notebooks(subs, paths["key"], tmp_path / "out", jobs=2, timeout=180, cell_timeout=60, sandbox=kind,
                         progress=False, allow_weak_sandbox=True)
     text = page_text((tmp_path / "out" / "feedback" / "peek.html").read_text())
     assert "NOPEEK PermissionError" in text and "PEEK {" not in text
