@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import base64
 import copy
+import itertools
 
 import numpy as np
 
@@ -77,13 +78,14 @@ def check_variant(server, question_html, seed, report, workspace=None):
     base = {"params": {}, "correct_answers": {}, "variant_seed": seed, "options": {}}
     run_phase(server, "generate", base, seed)
     options = workspace[2] if workspace is not None else None
-    if isinstance(options, dict):  # PrairieLearn: a workspace's graded files that are not globs are required, before prepare
+    if options is not None:  # PrairieLearn: a workspace's graded files that are not globs are required, before prepare
         required = [g for g in options.get("gradedFiles", []) if isinstance(g, str) and not is_glob(g)]
         base["params"]["_workspace_required_file_names"] = required
         base["params"]["_required_file_names"] = list(base["params"].get("_required_file_names", [])) + required
     rendered = render_mustache(question_html, [base])
     els = elements(rendered)
-    if not [el for el in els if el.tag != "pl-workspace"]:
+    inputs = [el for el in els if el.tag != "pl-workspace"]  # pl-workspace takes part in parse only
+    if not inputs:
         raise Failure("question.html has no input elements after rendering")
     for el in els:
         try:
@@ -93,9 +95,7 @@ def check_variant(server, question_html, seed, report, workspace=None):
     run_phase(server, "prepare", base, seed)
     if workspace is not None:
         check_workspace(base, workspace[0], workspace[1], options is not None, report)
-    for el in els:
-        if el.tag == "pl-workspace":
-            continue
+    for el in inputs:
         if el.name not in base["correct_answers"] and el.tag != "pl-string-input":
             raise Failure(f"{el.tag} {el.name!r} has no correct_answers entry")
         if el.tag == "pl-matrix-input":
@@ -104,8 +104,7 @@ def check_variant(server, question_html, seed, report, workspace=None):
                 raise Failure(f"correct_answers[{el.name!r}] is not a 2-D ndarray encoding")
     # a student who works on paper, and PrairieLearn's tester, submit no files; one who saved the workspace submits them
     ways = [("", None)] + ([(" with the saved workspace", _saved_files(base))] if options is not None else [])
-    for (label, raw, expect), (how, files) in ((s, w) for s in submissions(base, [e for e in els if e.tag != "pl-workspace"])
-                                                for w in ways):
+    for (label, raw, expect), (how, files) in itertools.product(submissions(base, inputs), ways):
         if not raw:
             continue
         label += how
