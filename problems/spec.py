@@ -240,6 +240,17 @@ def _check_working_space(where, value, alternatives=""):
                          f"from 0 to 20; got {value!r}")
 
 
+def _is_date(text: str) -> bool:
+    """Whether ``text`` (already of the form 2026-09-01T00:00:01) names a real day and time (not 30 February)."""
+    import datetime
+
+    try:
+        datetime.datetime.fromisoformat(text)
+    except ValueError:
+        return False
+    return True
+
+
 def _is_time_zone(name) -> bool:
     """Whether ``name`` is an IANA time zone; by its form alone when this machine has no time-zone data."""
     import zoneinfo
@@ -278,7 +289,7 @@ def _prairielearn(table) -> dict:
     if not re.fullmatch(r"[A-Za-z0-9_-]+", out["course_instance"]):
         raise ValueError(f"spec: prairielearn.course_instance is a folder name (letters, digits, '_', '-'); got {out['course_instance']!r}")
     for key in ("release", "due"):
-        if out[key] is not None and (not isinstance(out[key], str) or not _DATE.match(out[key])):
+        if out[key] is not None and (not isinstance(out[key], str) or not _DATE.match(out[key]) or not _is_date(out[key])):
             raise ValueError(f"spec: prairielearn.{key} must be a date like '2026-09-01T00:00:01'; got {out[key]!r}")
     return out
 

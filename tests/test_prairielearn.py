@@ -311,13 +311,18 @@ def test_prairielearn_settings_have_safe_defaults_and_are_checked(tmp_path, monk
     a = json.loads(report.assessment.read_text())
     assert [q["autoPoints"] for q in a["zones"][0]["questions"]] == [[6.0, 6.0, 6.0], [4.0, 4.0, 4.0]]  # three attempts
     assert not any("one attempt" in n for n in report.notes)
+    leap = export_course(_spec("Leap", [{"type": "poe-fk"}], prairielearn={"course_instance": "Sp28",
+                                                                            "release": "2028-02-29T08:00:00"}), course)
+    ci = json.loads((leap.assessment.parents[2] / "infoCourseInstance.json").read_text())
+    assert ci["publishing"] == {"startDate": "2028-02-29T08:00:00", "endDate": "2029-02-28T23:59:59"}  # a real day
     one = export_course(_spec("Quiz", [{"type": "poe-fk"}], prairielearn={"type": "Exam", "course_instance": "Sp27"}), course)
     assert any("one attempt" in n for n in one.notes)
 
     for table, name in [({"timezone": "Mars/Olympus"}, "prairielearn.timezone"), ({"timezone": 5}, "prairielearn.timezone"),
                         ({"self_enrollment": "yes"}, "prairielearn.self_enrollment"), ({"attempts": 0}, "prairielearn.attempts"),
                         ({"attempts": 2.5}, "prairielearn.attempts"), ({"attempts": True}, "prairielearn.attempts"),
-                        ({"release": "next week"}, "prairielearn.release")]:
+                        ({"release": "next week"}, "prairielearn.release"),
+                        ({"due": "2027-02-30T12:00:00"}, "prairielearn.due")]:
         with pytest.raises(ValueError, match=name):
             _spec("x", [{"type": "poe-fk"}], prairielearn=table)
 

@@ -172,6 +172,22 @@ def export_date() -> str:
     return day.strftime("%Y-%m-%dT00:00:01")
 
 
+def _a_year_on(start: str) -> str:
+    """The last second of the same day a year after ``start`` (28 February for a 29 February start).
+
+    >>> _a_year_on("2026-09-01T00:00:01"), _a_year_on("2028-02-29T08:00:00")
+    ('2027-09-01T23:59:59', '2029-02-28T23:59:59')
+    """
+    import datetime
+
+    day = datetime.date.fromisoformat(start[:10])
+    try:
+        day = day.replace(year=day.year + 1)
+    except ValueError:  # 29 February
+        day = day.replace(year=day.year + 1, day=28)
+    return f"{day.isoformat()}T23:59:59"
+
+
 def _assessment(out: Path, spec: Spec, qids) -> tuple:
     """The course instance (created if missing) and this spec's assessment, with its points and access; (path, notes)."""
     pl = spec.prairielearn
@@ -180,7 +196,7 @@ def _assessment(out: Path, spec: Spec, qids) -> tuple:
     info_ci = ci / "infoCourseInstance.json"
     start = pl["release"] or export_date()
     if not info_ci.exists():
-        end = f"{int(start[:4]) + 1}{start[4:10]}T23:59:59"  # a year on: the staff extends it for another term
+        end = _a_year_on(start)  # the staff extends it for another term
         atomic_write(info_ci, json.dumps({"uuid": question_uuid(f"courseInstance:{pl['course_instance']}"),
                                           "longName": spec.course or pl["course_instance"], "timezone": pl["timezone"],
                                           "selfEnrollment": {"enabled": pl["self_enrollment"]},
