@@ -18,7 +18,7 @@ from ..problems.model import MISTAKE_CODES, IKCheck, Kind, Part, Tolerance
 
 from .ik import grade_ik, grade_ik_set
 from .parse import FormatError, parse_matrix
-from .results import NO_ANSWER, Grade, InstanceGrade, credited, fmt_cols, shape_text, with_note
+from .results import NO_ANSWER, Grade, InstanceGrade, credited, fmt_cols, mistake_grade, shape_text, with_note
 
 
 
@@ -165,12 +165,6 @@ def _grade(key, submission, credit) -> Grade:
     return g
 
 
-def _mistake(code, fb, own, credit, note, details):
-    """The grade of an answer that is the named mistake ``code``: its share, its feedback and what the course said."""
-    share, said = credited(code, credit, own)
-    return Grade(share, with_note(with_note(fb, said), note), code, None, details)
-
-
 def _grade_choice(key, value):
     """The number printed beside the chosen option is the number accepted."""
     numbers = [c.number for c in key.choices]
@@ -190,7 +184,7 @@ def _grade_values(key, value, note, note_code, credit):
     if value.shape != a.shape:
         for code, wrong, fb, cr in key.mistakes + key.implied:
             if wrong.shape == value.shape and key.tol.accepts(value, wrong).all():
-                return _mistake(code, fb, cr, credit, None, {"shape": shape_text(value)})
+                return mistake_grade(code, fb, credit, cr, None, {"shape": shape_text(value)})
         return Grade(0.0, with_note(f"Expected a {shape_text(a)} matrix; your answer is {shape_text(value)}.", note), note_code, None,
                      {"shape": shape_text(value), "expected_shape": shape_text(a)})
     ok = key.tol.accepts(value, a)
@@ -198,14 +192,13 @@ def _grade_values(key, value, note, note_code, credit):
     if ok.all():
         return Grade(1.0, with_note("Correct.", note), note_code, None, details)
     if key.periodic and _wrapped_ok(key, value):
-        share, said = credited("angle-wrapped", credit)
-        return Grade(share, with_note(with_note("Correct (your angles differ from the key by multiples of 2π).", said), note),
-                     "angle-wrapped", None, details)
+        return mistake_grade("angle-wrapped", "Correct (your angles differ from the key by multiples of 2π).", credit,
+                             note=note, details=details)
     for code, wrong, fb, cr in key.mistakes + key.implied:
         if wrong.shape == value.shape and key.tol.accepts(value, wrong).all():
-            return _mistake(code, fb, cr, credit, note, details)
+            return mistake_grade(code, fb, credit, cr, note, details)
     if _is_rounded_key(value, a, ok):
-        return _mistake("insufficient-precision", MISTAKE_CODES["insufficient-precision"], None, credit, note, details)
+        return mistake_grade("insufficient-precision", MISTAKE_CODES["insufficient-precision"], credit, None, note, details)
     columns = ok.all(axis=0)
     details["columns"] = columns.tolist()
     if key.partial == "entry":

@@ -21,7 +21,7 @@ import numpy as np
 from .. import reference as ref
 from ..problems.model import MISTAKE_CODES, IKCheck
 from ..problems.tolerance import ToleranceMode
-from .results import Grade, credited, fmt_cols, shape_text, with_note
+from .results import Grade, fmt_cols, mistake_grade, shape_text, with_note
 
 TWO_PI = 2 * pi
 
@@ -126,15 +126,12 @@ def grade_ik(key, value, note, note_code, credit):
             return Grade(1.0, with_note("Correct.", note), note_code, None, details)
         code, fb = (("angle-wrapped", "Correct (your angles differ from the key by multiples of 2π).") if kind == "key" else
                     ("other-ik-branch", "Correct: your joint angles reach the target (a different solution from the key's)."))
-        share, said = credited(code, credit)
-        return Grade(share, with_note(with_note(fb, said), note), code, None, details)
+        return mistake_grade(code, fb, credit, note=note, details=details)
     if _looks_like_degrees(theta, chk.revolute) and match(key, _as_radians(theta, np.array(chk.revolute)), key.answer) is not None:
-        share, said = credited("degrees", credit)
-        return Grade(share, with_note(MISTAKE_CODES["degrees"], said), "degrees", None, details)
+        return mistake_grade("degrees", MISTAKE_CODES["degrees"], credit, details=details)
     for code, wrong, fb, cr in key.mistakes:
         if wrong.shape == value.shape and key.tol.accepts(value, wrong).all():
-            share, said = credited(code, credit, cr)
-            return Grade(share, with_note(fb, said), code, None, details)
+            return mistake_grade(code, fb, credit, cr, details=details)
     return Grade(0.0, with_note(f"These joint values do not solve the problem to the stated tolerance: forward kinematics puts "
                                 f"the tool {p_err:.3g} from the target position and {w_err:.3g} rad from its orientation.", note),
                  note_code, None, details)
@@ -192,8 +189,7 @@ def grade_ik_set(key, value, note, credit=None):
         rad = np.vstack([_as_radians(value[:, c], np.array(chk.revolute)) for c in range(value.shape[1])]).T
         rfound, rothers, rbad, _ = _set_result(key, rad)
         if len(rfound) + len(rothers) - len(rbad) > good - len(bad):
-            share, said = credited("degrees", credit or {})
-            return Grade(share, with_note(MISTAKE_CODES["degrees"], said), "degrees", None, details)
+            return mistake_grade("degrees", MISTAKE_CODES["degrees"], credit or {}, details=details)
     if good == expected and not bad:
         return Grade(1.0, with_note("Correct: all solutions.", note), diagnosis, None, details)
     parts = [f"You found {good} of the {expected} solutions."]

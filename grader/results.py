@@ -50,6 +50,13 @@ def with_note(text, note):
     return f"{text} {note}" if note else text
 
 
+def mistake_grade(code: str, feedback: str, credit: dict, own: float | None = None, note=None, details=None) -> "Grade":
+    """The grade of an answer diagnosed as ``code``: the share :func:`credited` gives, the feedback, what the
+    course said of the share, then ``note``."""
+    share, said = credited(code, credit, own)
+    return Grade(share, with_note(with_note(feedback, said), note), code, None, details)
+
+
 def credited(code: str, credit: dict, own: float | None = None) -> tuple:
     """(share, the sentence that says where it came from) for the diagnosis ``code``.
 
