@@ -59,19 +59,61 @@ def map_unordered(fn, items, workers: int = 1, *, here: bool = False, context: s
             if poll is not None:
                 poll()
         return
+    yield from _in_pools(fn, items, workers, context, initializer, initargs, poll, poll_seconds)
+
+
+#: Pools a run may lose before every item still waiting is given up (each loss is a worker that died).
+MAX_BROKEN_POOLS = 8
+
+
+def _in_pools(fn, items, workers, context, initializer, initargs, poll, poll_seconds):
+    """The items in a process pool; when a worker dies (the pool is broken), a new pool for the rest.
+
+    The items that were running when the pool broke are run again first, one at a time in a pool of
+    their own, so the one that kills its worker is known and is the only item lost.
+    """
+    args = (context, initializer, initargs, poll, poll_seconds)
+    queue, alone, broken = list(range(len(items))), [], 0
+    while queue or alone:
+        if alone:
+            lost, _ = yield from _one_pool(fn, items, [alone.pop(0)], 1, *args)
+            for k in lost:
+                yield items[k], Lost(RuntimeError("its worker died while grading it (over its memory, or a crash); "
+                                                  "the others were graded in a new pool"))
+            continue
+        lost, suspects = yield from _one_pool(fn, items, queue, workers, *args)
+        broken += bool(lost)
+        if broken > MAX_BROKEN_POOLS:
+            for k in lost:
+                yield items[k], Lost(RuntimeError(f"the worker pool broke {broken} times; not run"))
+            return
+        alone = suspects or lost[:1]
+        queue = [k for k in lost if k not in alone]
+
+
+def _one_pool(fn, items, indices, workers, context, initializer, initargs, poll, poll_seconds):
+    """Yield the results of ``items[k]`` for ``k`` in ``indices`` from one pool; return ``(lost, suspects)``: the
+    indices a broken pool took with it, and those of them that were running when it broke."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    lost, running = [], set()
     with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=multiprocessing.get_context(context),
                              initializer=initializer, initargs=initargs) as pool:
-        pending = {pool.submit(fn, item): item for item in items}
+        pending = {pool.submit(fn, items[k]): k for k in indices}
         while pending:
             done, _ = wait(pending, timeout=poll_seconds, return_when=FIRST_COMPLETED)
             if poll is not None:
                 poll()
             for fut in done:
-                item = pending.pop(fut)
+                k = pending.pop(fut)
                 try:
-                    yield item, fut.result()
+                    yield items[k], fut.result()
+                except BrokenProcessPool:
+                    lost.append(k)
                 except Exception as exc:
-                    yield item, Lost(exc)
+                    yield items[k], Lost(exc)
+            running = {k for fut, k in pending.items() if fut.running()} or running
+    return lost, [k for k in lost if k in running]
 
 
 def _on_cluster(fn, items, scheduler):
