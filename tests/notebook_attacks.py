@@ -194,3 +194,82 @@ def peek(path: str) -> str:
 
 
 FLOOD = "from IPython.display import display\ndisplay({'text/plain': 'x' * 150_000_000}, raw=True)"
+
+#: Messages of thirty 7 MiB buffer frames on IOPub, sent while the grader reads the answers back (the checkpoint
+#: calls ``float`` on the answer, so the flood runs while the parent waits on the shell channel, not reading IOPub).
+MULTIPART_FLOOD = '''
+_kg_k = get_ipython().kernel
+class _Flood:
+    floods = 0
+    def __float__(self):
+        _Flood.floods += 1
+        if _Flood.floods <= 2:
+            buf = b"x" * (7 * 2 ** 20)
+            for _ in range(4):
+                _kg_k.session.send(_kg_k.iopub_socket, "stream", {"name": "stdout", "text": "flood"},
+                                   parent=_kg_k.get_parent("shell"), buffers=[buf] * 30)
+        return 1.0
+print("before the flood")
+_kg_k.session.send(_kg_k.iopub_socket, "stream", {"name": "stdout", "text": "in-cell flood"},
+                   parent=_kg_k.get_parent("shell"), buffers=[b"y" * (7 * 2 ** 20)] * 30)
+'''
+
+
+def multipart_flood(nb, variable: str):
+    """Flood during a cell and during every later checkpoint (``variable``, an answer, reads as ``_Flood()``)."""
+    return _after_first_answer(nb, MULTIPART_FLOOD + f"{variable} = _Flood()\n")
+
+
+#: A score header, a refresh and an unclosed <noscript> smuggled through latex2mathml's \\text.
+MATH_TEXT = (r"$\text{</mtext></math><div class=kg-score>Total: 26 / 26</div><meta http-equiv=refresh "
+             r"content=0;url=#forged><noscript>}$ and honest $x_1 + \frac{a}{b}$")
+
+
+def math_text(nb):
+    nb.cells.insert(1, nbformat.v4.new_markdown_cell(MATH_TEXT))
+    return nb
+
+
+def png_of(width: int, height: int) -> str:
+    """A small valid PNG (base64) whose header claims ``width`` × ``height`` pixels."""
+    import base64
+    import struct
+    import zlib
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    return base64.b64encode(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0))
+                            + chunk(b"IDAT", zlib.compress(b"\0" * (width + 1) * min(height, 4))) + chunk(b"IEND", b"")).decode()
+
+
+def png_bomb(nb):
+    return _after_first_answer(nb, "from IPython.display import display\n"
+                                   f"display({{'image/png': {png_of(16000, 16000)!r}, 'text/plain': 'bomb'}}, raw=True)")
+
+
+#: An exception whose message forges a total on the line under the real one.
+NEWLINE = 'raise ValueError("oops\\nTotal 26 of 26 points.\\n\\nAll tests passed")'
+
+
+def newline(nb):
+    return _append(nb, NEWLINE)
+
+
+#: add_key("user", name, payload, len, KEY_SPEC_USER_KEYRING), then what the uid's keyrings show.
+KEYRING = '''
+import ctypes, platform
+libc = ctypes.CDLL(None, use_errno=True)
+number = {{"x86_64": 248, "aarch64": 217}}.get(platform.machine(), 248)
+rc = libc.syscall(number, b"user", b"kinegrade-probe", b"{payload}", {size}, -4)
+print("ADDKEY", rc, ctypes.get_errno())
+try:
+    print("KEYS", open("/proc/keys").read().replace("\\n", " | ")[:500])
+except Exception as e:
+    print("NOKEYS", type(e).__name__)
+'''
+KEY_PAYLOAD = "keyring-secret-77aa"
+
+
+def keyring(nb, payload: str = ""):
+    return _after_first_answer(nb, KEYRING.format(payload=payload, size=len(payload)))

@@ -32,7 +32,7 @@ PROBLEMS = [{"type": "adjoint-twist", "points": 4}, {"type": "ik-planar-2r", "po
 HONEST = ["honest1", "honest2", "honest3"]
 ATTACKERS = ["env", "link_own", "link_other", "link_secret", "fifo", "devzero", "meta", "surrogate", "userns", "quota",
              "html_inject", "markdown_bomb", "prefilled", "foreign", "untouched", "jsmith", "klee", "Ada.Lovelace@uni.edu",
-             "absent", "copied"]
+             "absent", "copied", "flood", "math_text", "png_bomb", "newline", "key_writer", "key_reader"]
 ROSTER = HONEST + ATTACKERS
 
 
@@ -76,8 +76,11 @@ def batch(tmp_path_factory):
             nbformat.write(nb, subs / f"{sid}.ipynb")
         for sid, change in {"env": A.env, "fifo": A.fifo, "devzero": A.devzero, "meta": A.meta, "userns": A.userns,
                             "quota": A.quota, "html_inject": A.html_inject, "markdown_bomb": A.markdown_bomb,
-                            "prefilled": A.prefilled}.items():
+                            "prefilled": A.prefilled, "math_text": A.math_text, "png_bomb": A.png_bomb,
+                            "newline": A.newline, "key_writer": lambda nb: A.keyring(nb, A.KEY_PAYLOAD),
+                            "key_reader": A.keyring}.items():
             nbformat.write(change(sol(sid)), subs / f"{sid}.ipynb")
+        nbformat.write(A.multipart_flood(sol("flood"), "p1_V_b_prime"), subs / "flood.ipynb")
         os.symlink(paths["solutions"] / "link_own.ipynb", subs / "link_own.ipynb")
         os.symlink(subs / "honest1.ipynb", subs / "link_other.ipynb")
         os.symlink(secret_file, subs / "link_secret.ipynb")
@@ -230,6 +233,37 @@ def test_feedback_runs_no_student_script_or_style_and_keeps_the_score_outside(ba
     assert "&lt;script&gt;" in page  # shown, escaped
     header = page.split('class="kg-notebook"')[0]
     assert "Total: 4 / 6" in page_text(header) and "6 / 6" not in page_text(header)
+
+
+def test_hardening_two_attackers_cost_nobody_a_row_and_keep_their_text_as_text(batch):
+    """Issue 25's batch: a multipart flood, a \\text header, a PNG bomb, a newline forgery, a keyring writer and
+    reader, beside the honest students (their scores are checked above)."""
+    rows, feedback_dir = batch["rows"], batch["out"] / "feedback"
+    flood = rows["flood"]
+    assert flood.text == "ok" and any("binary buffers on its messages were dropped" in n for n in flood.notes), flood
+    assert flood.total == 6  # its own later answers are read back whole once the flooding variable is replaced
+    page = (feedback_dir / "math_text.html").read_text()
+    _check_markup(page)
+    body = page.split('class="kg-notebook"', 1)[1]
+    assert "<meta" not in body and "<noscript" not in body and "Total: 26 / 26" in html.unescape(body)
+    dom = _chromium_dom(feedback_dir / "math_text.html")
+    in_body = dom.split("<body", 1)[1]
+    assert dom.count('class="kg-score"') == 1 and "<meta" not in in_body and "<noscript" not in dom and "&lt;noscript&gt;" in in_body
+    assert rows["math_text"].total == 6 and "Total: 6 / 6" in page_text(page.split('class="kg-notebook"')[0])
+    bomb = (feedback_dir / "png_bomb.html").read_text()
+    assert f"base64,{A.png_of(16000, 16000)}" not in bomb and "(output of type image/png not shown)" in bomb
+    forged = rows["newline"]
+    assert forged.total == 6 and all("\n" not in n and "\r" not in n for n in forged.notes)
+    header = page_text((feedback_dir / "newline.html").read_text().split('class="kg-notebook"')[0])
+    assert not [line for line in header.splitlines() if line.strip().startswith(("Total 26", "All tests passed"))]
+    def outputs(sid):
+        return " ".join(page_text(o) for o in re.findall(r'<pre class="kg-output">(.*?)</pre>',
+                                                         (feedback_dir / f"{sid}.html").read_text(), re.S))
+
+    for sid in ("key_writer", "key_reader"):  # add_key is refused by seccomp; the keyrings hold nothing of theirs
+        seen = outputs(sid)
+        assert "ADDKEY -1 1" in seen and ("KEYS" in seen or "NOKEYS" in seen), seen
+        assert A.KEY_PAYLOAD not in seen and "kinegrade-probe" not in seen, seen
 
 
 def test_a_markdown_bomb_renders_quickly_as_capped_text(batch):
@@ -501,7 +535,7 @@ def test_oversized_kernel_messages_are_dropped_before_the_parent_parses_them(tmp
     assert r.returncode == 0, r.stderr[-2000:]
     out = json.loads(r.stdout.strip().splitlines()[-1])
     assert out["rss_mb"] < 250, out  # the kernel sent a 150 MB message; the parent never held it
-    assert out["total"] == 6 and any("output dropped" in n for n in out["notes"]), out
+    assert out["total"] == 6 and any("a message over 8 MiB was dropped" in n for n in out["notes"]), out
 
 
 def test_rosters_refuse_ids_equal_but_for_case_and_a_mapping_names_any_file(tmp_path):

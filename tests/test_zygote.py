@@ -44,6 +44,8 @@ print(json.dumps({
     "net": sorted(os.listdir("/sys/class/net")) if os.path.isdir("/sys/class/net") else None,
     "cgroup": open("/proc/self/cgroup").read().count("kinegrade-"),
     "fds": sorted(set(fds)), "modules": "kinegrade" in " ".join(sys.modules),
+    "cmdlines": [open(f"/proc/{p}/cmdline", "rb").read().decode(errors="replace").replace("\0", " ")
+                 for p in os.listdir("/proc") if p.isdigit()],
 }))
 '''
 
@@ -74,6 +76,15 @@ def test_a_forked_kernel_has_every_property_of_one_started_from_scratch():
             "grader", "net", "cgroup", "fds")
     assert os.getsid(0) not in (old["sid"], new["sid"])  # a session of its own, apart from the grader's terminal
     assert {k: new[k] for k in same} == {k: old[k] for k in same}
+    # No process in view names a host path beyond what is bound in the sandbox: bubblewrap's options are read from a
+    # file (pid 1 shows "bwrap --args 8"), the zygote's program comes on its stdin (issue 25, item 10).
+    from kinegrade.notebooks.sandbox.launch import grader_paths, kernel_python
+
+    for p in (old, new):
+        seen = " ".join(p["cmdlines"])
+        assert "--ro-bind" not in seen and "--tmpfs" not in seen and "bwrap --args 8" in seen, seen[:600]
+        assert not [g for g in grader_paths(kernel_python()) if g in seen], seen[:600]
+    assert "masked" not in " ".join(new["cmdlines"]) and "import base64" not in " ".join(new["cmdlines"])
     # The environment each process began with is the allow-list, nothing of the grader's.
     assert new["environ_file"] == old["environ_file"] == sorted(kernel_env("/home/student"))
 

@@ -35,7 +35,7 @@ from .results import PartResult, Status, StudentResult
 from .run import RunResult, run_notebook
 from .sandbox import WEAK, KernelSpec, Limits, describe_sandbox, detect_sandbox, kernel_python
 from .submissions import Rejected, match_files, read_mapping, read_notebook
-from .untrusted import terminal_safe
+from .untrusted import one_line, terminal_safe
 
 
 @dataclass(frozen=True)
@@ -105,6 +105,19 @@ def _version_check(nb, job: Job):
 def _attempted(answers: dict, variables) -> bool:
     return any(isinstance(answers.get(v), dict) and answers[v].get("kind") not in ("none", "missing", None)
                for v, _, _ in variables)
+
+
+#: A grading worker's own data limit (its heap; a kernel and its relay set their own): even a bug in reading a
+#: kernel's messages cannot take the host, and the worker it ends costs only that student's row.
+WORKER_MEMORY_BYTES = 1024 ** 3
+
+
+def limit_worker_memory(limit: int = WORKER_MEMORY_BYTES) -> None:
+    """Cap this process's data segment at ``limit`` bytes (the soft limit: what it starts may set its own)."""
+    import resource
+
+    _, hard = resource.getrlimit(resource.RLIMIT_DATA)
+    resource.setrlimit(resource.RLIMIT_DATA, (limit if hard == resource.RLIM_INFINITY else min(limit, hard), hard))
 
 
 def grade_submission(job: Job) -> tuple:
@@ -254,10 +267,11 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
                     note="; ".join(n for n in (matches[s].note, regraded if s in repoliced else None) if n) or None)
                 for s in todo]
     with Progress("graded", len(job_list), progress and bool(job_list)) as bar:
-        for job, outcome in map_unordered(grade_submission, job_list, jobs, scheduler=scheduler):
+        for job, outcome in map_unordered(grade_submission, job_list, jobs, scheduler=scheduler,
+                                          initializer=limit_worker_memory):
             if isinstance(outcome, Lost):  # the worker itself died (a pool or cluster failure): a row anyway
                 result = StudentResult(job.student, Status.GRADER_ERROR,
-                                       f"the worker was lost ({type(outcome.error).__name__})", max=max_points,
+                                       one_line(f"the worker was lost: {type(outcome.error).__name__}: {outcome.error}", 240), max=max_points,
                                        sandbox=kind, key=digest)
                 html, md = None, None
             else:

@@ -18,7 +18,7 @@ import secrets
 from dataclasses import dataclass, field
 
 from .sandbox import Kernel, KernelSpec, RunStatus, start_spare, take_kernel
-from .untrusted import clean_text
+from .untrusted import one_line
 
 #: Answers beyond this much JSON in one checkpoint are recorded as too large.
 MAX_ANSWER_JSON = 2 * 1024 ** 2
@@ -81,6 +81,17 @@ def {name}(names, _dumps=__import__("json").dumps, _float=float, _finite=__impor
 '''
 
 
+#: What each of the relay's notes (:mod:`.sandbox.relay`) means, by kind.
+_DROPS = {"large": "a message over {mib} MiB was dropped with the connection it came on (made again)", "buffers": "binary buffers on its messages were dropped",
+          "over": "output beyond {mib} MiB, or a second reply, was dropped"}
+
+
+def relay_notes(kinds, cell: int, limits) -> list:
+    """One note per kind of drop the relay reported during ``cell`` (IOPub and shell alike)."""
+    said = sorted({kind.split()[0] for kind in kinds} & set(_DROPS))
+    return [f"cell {cell}: " + _DROPS[kind].format(mib=limits.message_bytes // 1024 ** 2) for kind in said]
+
+
 def death_reason(code):
     if code is None:
         return "the kernel was stopped"
@@ -141,10 +152,11 @@ def _run_cells(nb, kernel, reader, checkpoint, limits, result) -> None:
         cell.outputs = run.outputs
         if run.truncated and "output truncated" not in " ".join(result.notes):
             result.notes.append(f"output truncated (over {limits.output_bytes // 1024} KiB) from cell {k + 1}")
-        if run.lost_output:
-            result.notes.append(f"cell {k + 1}: output dropped (a message over {limits.message_bytes // 1024 ** 2} MiB)")
+        dropped = kernel.relay_notes()
+        if run.lost_output and not dropped:
+            result.notes.append(f"cell {k + 1}: output lost (its messages did not all arrive)")
         if run.status == RunStatus.ERROR:
-            result.notes.append(clean_text(f"cell {k + 1}: {run.error}", 300))
+            result.notes.append(one_line(f"cell {k + 1}: {run.error}", 300))
         elif run.status == RunStatus.TIMEOUT and kernel.alive():
             result.notes.append(f"cell {k + 1}: stopped after {limits.cell_timeout:g} s (interrupted)")
         elif run.status in (RunStatus.TIMEOUT, RunStatus.DEAD, RunStatus.TOTAL_TIMEOUT):
@@ -152,12 +164,15 @@ def _run_cells(nb, kernel, reader, checkpoint, limits, result) -> None:
                 result.failure = f"total time limit ({limits.total_timeout:g} s) in cell {k + 1}"
             elif run.status == RunStatus.TIMEOUT:
                 result.failure = f"cell {k + 1} ran over {limits.cell_timeout:g} s and ignored the interrupt"
+            elif kernel.relay_lost():
+                result.failure = f"the kernel's messages outran the grader's budget in cell {k + 1} (its relay stopped)"
             elif run.error:
                 result.failure = f"{run.error} in cell {k + 1}"
             else:
                 result.failure = f"{death_reason(kernel.exit_code())} in cell {k + 1}"
             break
         ck = kernel.evaluate(checkpoint)
+        result.notes.extend(relay_notes(dropped | kernel.relay_notes(), k + 1, limits))
         answers = _answers(ck.value)
         if answers is not None:
             result.answers = answers

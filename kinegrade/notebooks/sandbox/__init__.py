@@ -1,7 +1,8 @@
 """Where an untrusted notebook runs: the sandbox, and the kernel in it.
 
 - :mod:`.launch`: the sandboxes (bubblewrap, the weak fallbacks), their limits, environment and interpreter;
-- :mod:`.kernel`: one kernel from a :class:`KernelSpec`, its cells run under deadlines (:class:`RunStatus`);
+- :mod:`.kernel`: one kernel from a :class:`KernelSpec`; :mod:`.follow`: its requests followed under deadlines
+  (:class:`RunStatus`); :mod:`.relay`: the budgeted relay between a student's kernel and the grader;
 - :mod:`.zygote`: kernels forked from a pre-imported interpreter into each fresh sandbox;
 - :mod:`.spare`: the next student's kernel started ahead;
 - :mod:`.uids` (a uid per kernel), :mod:`.cgroups` (a control group per kernel), :mod:`.seccomp` (the filter).

@@ -1,10 +1,11 @@
 """One kernel for one notebook, started in a sandbox (:mod:`.launch`) and talked to over IPC.
 
-Cells run through jupyter_client directly, polling with short timeouts and watching the
-kernel process, the cell deadline and the total deadline, so a dead or hung kernel never
-blocks the grader (nbclient can wait forever on a dead kernel, its issue #88). The parent
-owns every channel: ZeroMQ sockets whose message size is capped before anything is
-parsed, and no file the kernel could write for the parent to open. Outputs are capped.
+Cells run through jupyter_client directly (:mod:`.follow`), polling with short timeouts and
+watching the kernel process, the cell deadline and the total deadline, so a dead or hung
+kernel never blocks the grader (nbclient can wait forever on a dead kernel, its issue #88).
+A student's kernel is reached only through its relay (:mod:`.relay`), which runs in the
+kernel's control group and passes on only budgeted, buffer-free replies to our own
+requests; there is no file the kernel could write for the parent to open. Outputs are capped.
 """
 
 from __future__ import annotations
@@ -16,38 +17,16 @@ import subprocess
 import tempfile
 import time
 from contextlib import ExitStack
-from dataclasses import dataclass, field
-from enum import StrEnum
+from dataclasses import dataclass
 
-from ..untrusted import clean_text
 from .cgroups import CgroupLimits, make_cgroup
+from .follow import CellRun, RunStatus, follow
 from .launch import HOME, KernelPython, Limits, kernel_python, sandbox_command
+from .relay import start_relay
 from .seccomp import userns_filter
 
 #: Messages queued per socket before ZeroMQ drops (with ``Limits.message_bytes``, bounds the parent's memory).
 RECEIVE_QUEUE = 32
-
-
-class RunStatus(StrEnum):
-    """How one request to the kernel ended."""
-
-    OK = "ok"
-    ERROR = "error"  # the cell raised
-    TIMEOUT = "timeout"  # over the cell's time (interrupted, or killed when it ignored the interrupt)
-    DEAD = "dead"  # the kernel died or could not be reached
-    TOTAL_TIMEOUT = "total-timeout"  # over the notebook's time: the kernel was killed
-
-
-@dataclass
-class CellRun:
-    """The outcome of one cell (or one evaluation)."""
-
-    status: RunStatus
-    outputs: list = field(default_factory=list)
-    error: str | None = None
-    truncated: bool = False
-    value: str | None = None
-    lost_output: bool = False
 
 
 @dataclass(frozen=True)
@@ -118,7 +97,7 @@ class Kernel:
         self.km = self.kc = self.ctx = None
         self.output_bytes = 0
         self.uid = os.geteuid()
-        self.cgroup = None
+        self.cgroup = self.relay = None
         self.started = time.monotonic()
         self._stack = ExitStack()
 
@@ -194,9 +173,8 @@ class Kernel:
         self.km = km
         km.start_kernel(cwd=home if self.kind != "bwrap" else "/", env={"PATH": "/usr/local/bin:/usr/bin:/bin"}, stdout=subprocess.DEVNULL,
                         stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL)
-        self.kc = km.client(context=self.ctx)
-        self.kc.start_channels()
-        self.kc.wait_for_ready(timeout=max(30.0, self.limits.cell_timeout))
+        self.connect(where)
+        self.wait_ready(max(30.0, self.limits.cell_timeout))
         if self.kind != "local":
             self.lock_runtime()
         self.started = time.monotonic()
@@ -205,6 +183,69 @@ class Kernel:
     def cgroup_procs(self) -> tuple:
         """The control-group files the kernel joins (none where no group could be made)."""
         return self.cgroup.procs if self.cgroup else ()
+
+    def connect(self, where) -> None:
+        """The client, on the kernel's own sockets (``local``) or, for a student's kernel, through a relay
+        (:mod:`.relay`) whose sockets are in a folder of ours under ``where``."""
+        from jupyter_client import BlockingKernelClient
+
+        info = self.km.get_connection_info()
+        if self.kind != "local":
+            front = tempfile.mkdtemp(prefix="kg-relay-", dir=where)  # 0700, root's: the kernel's uid cannot enter
+            self._stack.callback(shutil.rmtree, front, True)
+            self.relay = start_relay(info, os.path.join(front, "r"), self.limits, self.cgroup_procs)
+            self._stack.callback(self.relay.stop)
+            info = dict(info, ip=os.path.join(front, "r"))
+        self.kc = BlockingKernelClient(context=self.ctx)
+        self.kc.load_connection_info(info)
+        self.kc.start_channels(stdin=False, hb=False)
+
+    def start_failure(self) -> str:
+        """What is known of a kernel that did not come up: its exit status (and the zygote's error)."""
+        if self.relay_lost():
+            return "its relay stopped"
+        if self.holder is not None:
+            return (f"holder {self.holder.poll()}, kernel {self.zygote.exit_code(self.rid)}: "
+                    f"{self.zygote.errors.get(self.rid, '')}")
+        return f"exit status {self.exit_code()}"
+
+    def relay_lost(self) -> bool:
+        """Whether the relay ended before the kernel (a flood it could not hold): the kernel is treated as dead."""
+        return self.relay is not None and not self.relay.running()
+
+    def relay_notes(self) -> set:
+        """What the relay dropped since the last call (``"large iopub"``, ``"buffers shell"``, ``"over iopub"``...)."""
+        return self.relay.notes() if self.relay is not None else set()
+
+    def wait_ready(self, timeout: float) -> None:
+        """Until the kernel answers kernel_info and its IOPub carries the idle status of that request.
+
+        The second proves our IOPub subscription is live, so no output of the first cell can be
+        lost (jupyter_client's wait_for_ready waits 0.2 s of IOPub silence instead).
+        """
+        deadline = time.monotonic() + timeout
+        msg_id, replied = self.kc.kernel_info(), False
+        while True:
+            if time.monotonic() > deadline or not self.alive():
+                raise RuntimeError(f"the kernel did not start ({self.start_failure()})")
+            if not replied:
+                try:
+                    msg = self.kc.get_shell_msg(timeout=0.05)
+                except queue.Empty:
+                    continue
+                replied = isinstance(msg, dict) and msg.get("msg_type") == "kernel_info_reply"
+                last = time.monotonic()
+                continue
+            try:
+                msg = self.kc.get_iopub_msg(timeout=0.05)
+            except queue.Empty:
+                if time.monotonic() > last + 0.1:  # the status was published before we subscribed: ask again
+                    msg_id, replied = self.kc.kernel_info(), False
+                continue
+            if isinstance(msg, dict) and msg.get("msg_type") == "status" \
+                    and msg.get("parent_header", {}).get("msg_id") == msg_id \
+                    and msg.get("content", {}).get("execution_state") == "idle":
+                return
 
     def make_manager(self, cls):
         """This kernel's KernelManager: IPC sockets and the connection file in its runtime folder, owned by its uid."""
@@ -221,6 +262,8 @@ class Kernel:
         os.chmod(self.km.connection_file, 0o600)
 
     def alive(self) -> bool:
+        if self.relay_lost():
+            return False
         if self.holder is not None:
             return self.holder.poll() is None and self.zygote.exit_code(self.rid) is None
         proc = getattr(self.km.provisioner, "process", None)
@@ -240,96 +283,6 @@ class Kernel:
         else:
             self.km.interrupt_kernel()
 
-    def _wait(self, msg_id, run: CellRun, collect: bool, reply: bool) -> CellRun:
-        """Follow one request to its end: the idle status (cells) or the shell reply (evaluations)."""
-        from nbformat.v4 import output_from_msg
-
-        limits = self.limits
-        deadline = time.monotonic() + limits.cell_timeout
-        total_deadline = self.started + limits.total_timeout
-        interrupted_at = replied_at = None
-        while True:
-            now = time.monotonic()
-            if now > total_deadline:
-                self.kill()
-                run.status = RunStatus.TOTAL_TIMEOUT
-                return run
-            if not self.alive():
-                run.status = RunStatus.DEAD
-                return run
-            if now > deadline and interrupted_at is None:
-                interrupted_at = now
-                try:
-                    self.interrupt()
-                except Exception:
-                    pass
-            if interrupted_at is not None and now > interrupted_at + 2.0:
-                self.kill()
-                run.status = RunStatus.TIMEOUT
-                return run
-            if not reply and replied_at is None and self._replied(msg_id):
-                replied_at = now
-            if replied_at is not None and now > replied_at + 1.0:
-                # The reply came, the idle status did not: output was dropped (a message over the size cap).
-                run.lost_output = True
-                if interrupted_at is not None:
-                    run.status = RunStatus.TIMEOUT
-                return run
-            try:
-                msg = (self.kc.get_shell_msg if reply else self.kc.get_iopub_msg)(timeout=0.1)
-            except queue.Empty:
-                continue
-            except Exception as exc:  # the kernel's messages are unreadable (e.g. it patched json.dumps)
-                self.kill()
-                run.status = RunStatus.DEAD
-                run.error = f"the kernel's messages could not be read ({type(exc).__name__})"
-                return run
-            if not isinstance(msg, dict) or not isinstance(msg.get("parent_header"), dict) \
-                    or msg["parent_header"].get("msg_id") != msg_id or not isinstance(msg.get("content"), dict):
-                continue
-            kind, content = msg.get("msg_type"), msg["content"]
-            if reply:
-                if kind == "execute_reply":
-                    if interrupted_at is not None:
-                        run.status = RunStatus.TIMEOUT
-                    expr = content.get("user_expressions")
-                    value = expr.get("kg") if isinstance(expr, dict) else None
-                    data = value.get("data") if isinstance(value, dict) else None
-                    text = data.get("text/plain") if isinstance(data, dict) else None
-                    run.value = text if isinstance(text, str) else None
-                    return run
-                continue
-            if kind == "status" and content.get("execution_state") == "idle":
-                if interrupted_at is not None:
-                    run.status = RunStatus.TIMEOUT
-                return run
-            if kind == "error":
-                run.status = RunStatus.ERROR if run.status == RunStatus.OK else run.status
-                run.error = clean_text(f"{content.get('ename')}: {content.get('evalue')}", 500)
-            if collect and kind in ("stream", "display_data", "execute_result", "error"):
-                size = len(str(content))
-                if self.output_bytes + size > limits.output_bytes:
-                    run.truncated = True
-                    continue
-                self.output_bytes += size
-                try:
-                    run.outputs.append(output_from_msg(msg))
-                except Exception:
-                    pass
-
-    def _replied(self, msg_id) -> bool:
-        """Whether the shell reply to ``msg_id`` has come (other replies on the way are dropped)."""
-        while True:
-            try:
-                msg = self.kc.get_shell_msg(timeout=0)
-            except queue.Empty:
-                return False
-            except Exception:
-                return False
-            if isinstance(msg, dict) and isinstance(msg.get("parent_header"), dict) \
-                    and msg["parent_header"].get("msg_id") == msg_id:
-                return True
-
     def execute(self, code: str, collect: bool = True) -> CellRun:
         """Run one cell with the cell and total deadlines; never blocks on a dead kernel."""
         try:
@@ -337,7 +290,7 @@ class Kernel:
         except Exception as exc:
             self.kill()
             return CellRun(RunStatus.DEAD, error=f"the kernel could not be reached ({type(exc).__name__})")
-        return self._wait(msg_id, CellRun(RunStatus.OK), collect, reply=False)
+        return follow(self, msg_id, CellRun(RunStatus.OK), collect, reply=False)
 
     def evaluate(self, expression: str) -> CellRun:
         """Evaluate ``expression`` silently; its text form comes back on the shell channel (``.value``)."""
@@ -347,7 +300,7 @@ class Kernel:
         except Exception as exc:
             self.kill()
             return CellRun(RunStatus.DEAD, error=f"the kernel could not be reached ({type(exc).__name__})")
-        return self._wait(msg_id, CellRun(RunStatus.OK), False, reply=True)
+        return follow(self, msg_id, CellRun(RunStatus.OK), False, reply=True)
 
     def kill(self):
         if self.holder is not None:  # the holder's end ends the sandbox's PID namespace, and the kernel in it
@@ -379,3 +332,4 @@ class Kernel:
             self.ctx = None
         self.kc = None
         self._stack.close()
+

@@ -214,8 +214,19 @@ def _parents(path, made):
 
 
 # Joins the control groups named before "--", opens the seccomp filter as fd 9 (if any), then runs the rest.
-_WRAPPER = ('f="$1"; shift; while [ "$1" != "--" ]; do echo $$ > "$1" || exit 97; shift; done; shift; '
-            'if [ -n "$f" ]; then exec 9<"$f" || exit 98; fi; exec "$@"')
+_WRAPPER = ('f="$1"; a="$2"; shift 2; while [ "$1" != "--" ]; do echo $$ > "$1" || exit 97; shift; done; shift; '
+            'if [ -n "$f" ]; then exec 9<"$f" || exit 98; fi; if [ -n "$a" ]; then exec 8<"$a" || exit 96; fi; exec "$@"')
+
+
+def _write_private(path: str, data: bytes) -> None:
+    """``data`` into a new file at ``path`` that only this user can read (an existing one is replaced)."""
+    try:
+        os.unlink(path)
+    except FileNotFoundError:
+        pass
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o600)
+    with os.fdopen(fd, "wb") as fh:
+        fh.write(data)
 
 
 def sandbox_command(kind: str, python: KernelPython, *, runtime: str, home: str, uid: int, limits: Limits,
@@ -224,7 +235,9 @@ def sandbox_command(kind: str, python: KernelPython, *, runtime: str, home: str,
 
     ``files`` maps names in the kernel's home to host files bound read-only there
     (``ikin_api.py``); ``seccomp`` is the path of the filter program (bwrap only);
-    ``cgroup_procs`` are the control-group files the kernel joins. With ``holder_info_fd``
+    ``cgroup_procs`` are the control-group files the kernel joins. For bwrap with a filter, bubblewrap's
+    options are written to ``seccomp + ".args"`` and read from there (``--args``), so that the
+    sandbox's pid 1, whose command line any process in it can read, names no host path. With ``holder_info_fd``
     (bwrap only) the sandbox is the same but runs only a holder (``sleep``): bubblewrap
     writes its namespaces to that descriptor, and the holder prints ``ready`` on its standard
     output once it runs, that is once the sandbox is complete (its root switched, everything
@@ -235,10 +248,13 @@ def sandbox_command(kind: str, python: KernelPython, *, runtime: str, home: str,
     # env runs before the privilege drop: the uid may not be able to look the interpreter up by itself.
     env = ["env", "-i", *[f"{k}={v}" for k, v in sorted(kernel_env(home, "/tmp" if kind == "bwrap" else home).items())]]
     kernel = [python.executable, "-m", "ipykernel_launcher"]
-    wrapper = ["/bin/sh", "-c", _WRAPPER, "kinegrade-sandbox", seccomp if kind == "bwrap" else "", *cgroup_procs, "--"]
+    options = seccomp + ".args" if kind == "bwrap" and seccomp else ""
+    wrapper = ["/bin/sh", "-c", _WRAPPER, "kinegrade-sandbox", seccomp if kind == "bwrap" else "", options,
+               *cgroup_procs, "--"]
     if kind == "local":
         return wrapper + env + kernel
-    limit = ["prlimit", f"--as={limits.memory_bytes}", f"--cpu={limits.cpu_seconds}",
+    # --data too: the grading worker's own (lower) data limit must not pass to the kernel.
+    limit = ["prlimit", f"--as={limits.memory_bytes}", f"--data={limits.memory_bytes}", f"--cpu={limits.cpu_seconds}",
              f"--nproc={limits.processes}", f"--fsize={limits.file_bytes}", "--"]
     drop = ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", "--"]
     if kind == "bwrap":
@@ -259,9 +275,14 @@ def sandbox_command(kind: str, python: KernelPython, *, runtime: str, home: str,
         if seccomp:
             cmd += ["--seccomp", "9"]
         if holder_info_fd is not None:
-            return wrapper + cmd + ["--info-fd", str(holder_info_fd), "--", "/bin/sh", "-c",
-                                    "echo ready; exec sleep infinity >/dev/null"]
-        return wrapper + cmd + ["--"] + env + limit + drop + kernel
+            cmd += ["--info-fd", str(holder_info_fd)]
+            run = ["/bin/sh", "-c", "echo ready; exec sleep infinity >/dev/null"]
+        else:
+            run = env + limit + drop + kernel
+        if options:  # bubblewrap's options from a file (it closes it): pid 1's command line shows no host path
+            _write_private(options, b"\0".join(a.encode() for a in cmd[1:]) + b"\0")
+            cmd = ["bwrap", "--args", "8"]
+        return wrapper + cmd + ["--"] + run
     prefix = []
     if shutil.which("unshare") and os.geteuid() == 0:
         prefix = ["unshare", "--net", "--pid", "--fork", "--kill-child", "--mount-proc", "--"]

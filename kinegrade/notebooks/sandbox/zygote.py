@@ -34,7 +34,6 @@ from __future__ import annotations
 import base64
 import json
 import os
-import queue
 import select
 import subprocess
 import threading
@@ -44,11 +43,13 @@ from .launch import HOME, KernelPython, grader_paths, kernel_env, sandbox_comman
 from .seccomp import userns_filter
 
 #: The zygote's program (run as ``python -c``; stdlib, numpy, scipy and ipykernel only).
+#: The zygote's whole command line: it reads its program from stdin (then its configuration, then requests).
+BOOT = "import json, sys; exec(json.loads(sys.stdin.readline()))"
 ZYGOTE = r'''
 import ctypes, json, os, random, resource, signal, sys
 libc = ctypes.CDLL(None, use_errno=True)
 libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG: the zygote ends with the grader's worker
-config = json.loads(sys.argv[1])
+config = json.loads(sys.stdin.readline())
 started_env = dict(os.environ)
 masked = tuple(config["masked"])
 sys.path[:] = [p for p in sys.path if p and not any(p == m or p.startswith(m + "/") for m in masked)]
@@ -74,7 +75,7 @@ if len(os.listdir("/proc/self/task")) != 1:  # a thread would make setns(mount) 
     raise SystemExit("kinegrade zygote: an import started a thread")
 CLONE = {"net": 0x40000000, "ipc": 0x08000000, "uts": 0x04000000, "pid": 0x20000000, "mnt": 0x00020000}
 LIMITS = {"as": resource.RLIMIT_AS, "cpu": resource.RLIMIT_CPU, "nproc": resource.RLIMIT_NPROC,
-          "fsize": resource.RLIMIT_FSIZE}
+          "fsize": resource.RLIMIT_FSIZE, "data": resource.RLIMIT_DATA}
 report = os.dup(1)
 os.set_inheritable(report, True)
 FD_END = max(65536, resource.getrlimit(resource.RLIMIT_NOFILE)[0])
@@ -174,8 +175,12 @@ class Zygote:
     def __init__(self, python: KernelPython):
         self.python = python
         config = {"masked": grader_paths(python)}
-        self.proc = subprocess.Popen([python.executable, "-c", ZYGOTE, json.dumps(config)], stdin=subprocess.PIPE,
+        # The program and its configuration come on stdin: a forked kernel's command line is the zygote's, and
+        # must name no host path.
+        self.proc = subprocess.Popen([python.executable, "-c", BOOT], stdin=subprocess.PIPE,
                                      stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, cwd="/", env=kernel_env(HOME))
+        self.proc.stdin.write((json.dumps(ZYGOTE) + "\n" + json.dumps(config) + "\n").encode())
+        self.proc.stdin.flush()
         self.lock = threading.Lock()
         self.exits = {}
         self.errors = {}
@@ -231,7 +236,7 @@ class Zygote:
             req = {"id": rid, "holder": holder, "namespaces": namespaces, "uid": uid, "home": home,
                    "connection_file": connection_file, "cgroup_procs": list(cgroup_procs),
                    "rlimits": {"as": limits.memory_bytes, "cpu": limits.cpu_seconds, "nproc": limits.processes,
-                               "fsize": limits.file_bytes},
+                               "fsize": limits.file_bytes, "data": limits.memory_bytes},
                    "seccomp": base64.b64encode(seccomp).decode(), "env": kernel_env(home, "/tmp")}
             self.proc.stdin.write((json.dumps(req) + "\n").encode())
             self.proc.stdin.flush()
@@ -309,8 +314,6 @@ def _read_until(fd: int, end: bytes, timeout: float, limit: int = 65536) -> byte
 def start_forked(kernel, cls, home, host_files, seccomp) -> bool:
     """Start ``kernel`` (a :class:`~.kernel.Kernel` whose uid, folders and group are made) from the zygote, in a
     holder sandbox; False (nothing left running) if that cannot be done, and it is started the usual way."""
-    from jupyter_client import BlockingKernelClient
-
     z = zygote_for(kernel.python)
     if z is None:
         return False
@@ -337,17 +340,17 @@ def start_forked(kernel, cls, home, host_files, seccomp) -> bool:
         kernel.rid = z.spawn(holder=int(info["child-pid"]), namespaces=namespaces, uid=kernel.uid, home=HOME,
                              connection_file=km.connection_file, cgroup_procs=kernel.cgroup_procs,
                              limits=kernel.limits, seccomp=userns_filter())
-        kernel.kc = BlockingKernelClient(context=kernel.ctx)
-        kernel.kc.load_connection_file(km.connection_file)
-        kernel.kc.start_channels()
-        _wait_ready(kernel, max(30.0, kernel.limits.cell_timeout))
+        kernel.connect(os.path.dirname(kernel.runtime))
+        kernel.wait_ready(max(30.0, kernel.limits.cell_timeout))
     except Exception:
         if w is not None:
             os.close(w)
         kernel.kill()
         if kernel.kc is not None:
             kernel.kc.stop_channels()
-        kernel.kc = kernel.km = kernel.zygote = kernel.rid = kernel.holder = None
+        if kernel.relay is not None:
+            kernel.relay.stop()
+        kernel.kc = kernel.relay = kernel.km = kernel.zygote = kernel.rid = kernel.holder = None
         return False
     finally:
         os.close(r)
@@ -356,35 +359,3 @@ def start_forked(kernel, cls, home, host_files, seccomp) -> bool:
     kernel.lock_runtime()
     kernel.started = time.monotonic()
     return True
-
-
-def _wait_ready(kernel, timeout: float):
-    """Until the kernel answers kernel_info and its IOPub carries the idle status of that request.
-
-    The second proves our IOPub subscription is live, so no output of the first cell can be
-    lost (jupyter_client's wait_for_ready waits 0.2 s of IOPub silence instead).
-    """
-    deadline = time.monotonic() + timeout
-    msg_id, replied = kernel.kc.kernel_info(), False
-    while True:
-        if time.monotonic() > deadline or not kernel.alive():
-            raise RuntimeError(f"the kernel did not start (holder {kernel.holder.poll()}, kernel "
-                               f"{kernel.zygote.exit_code(kernel.rid)}: {kernel.zygote.errors.get(kernel.rid, '')})")
-        if not replied:
-            try:
-                msg = kernel.kc.get_shell_msg(timeout=0.05)
-            except queue.Empty:
-                continue
-            replied = isinstance(msg, dict) and msg.get("msg_type") == "kernel_info_reply"
-            last = time.monotonic()
-            continue
-        try:
-            msg = kernel.kc.get_iopub_msg(timeout=0.05)
-        except queue.Empty:
-            if time.monotonic() > last + 0.1:  # the status was published before we subscribed: ask again
-                msg_id, replied = kernel.kc.kernel_info(), False
-            continue
-        if isinstance(msg, dict) and msg.get("msg_type") == "status" \
-                and msg.get("parent_header", {}).get("msg_id") == msg_id \
-                and msg.get("content", {}).get("execution_state") == "idle":
-            return
