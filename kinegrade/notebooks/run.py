@@ -8,20 +8,17 @@ capped. There is no answer file, so there is no path for the student to swap for
 or a link. The writer is defined before any student code runs, with the functions it needs
 bound as defaults, so patching numpy, json or builtins later cannot reach it; whatever was
 answered before a crash survives it. What comes back is untrusted and checked
-(:mod:`.answers`); forging it gains nothing a student could not type as an answer.
+(:mod:`kinegrade.grader.records`); forging it gains nothing a student could not type as an answer.
 """
 
 from __future__ import annotations
 
-import json
 import secrets
 from dataclasses import dataclass, field
 
+from ..grader.records import read_records, reader_source
 from .sandbox import Kernel, KernelSpec, RunStatus, start_spare, take_kernel
 from .untrusted import one_line
-
-#: Answers beyond this much JSON in one checkpoint are recorded as too large.
-MAX_ANSWER_JSON = 2 * 1024 ** 2
 
 
 @dataclass
@@ -32,53 +29,6 @@ class RunResult:
     notes: list = field(default_factory=list)
     answers: dict = field(default_factory=dict)
     forked: bool = False  # the kernel was forked from the zygote into its sandbox (not started in it)
-
-
-def checkpoint_setup(name: str) -> str:
-    """The hidden first cell: defines the answer reader ``name`` before any student code runs.
-
-    ``name(names)`` returns an object whose text form is the JSON record of each variable.
-    """
-    return f'''
-class _KgRecord:
-    __slots__ = ("text",)
-    def __init__(self, text):
-        self.text = text
-    def __repr__(self):
-        return self.text
-def {name}(names, _dumps=__import__("json").dumps, _float=float, _finite=__import__("math").isfinite,
-           _asarray=__import__("numpy").asarray, _str=str, _type=type, _isinstance=isinstance, _len=len,
-           _list=list, _g=globals, _record=_KgRecord, _cap={MAX_ANSWER_JSON}):
-    out = {{}}
-    g = _g()
-    used = 0
-    for n in names:
-        if n not in g:
-            out[n] = {{"kind": "missing"}}
-            continue
-        v = g[n]
-        try:
-            if v is None:
-                entry = {{"kind": "none"}}
-            elif _isinstance(v, _str):
-                entry = {{"kind": "text", "value": v[:20000]}}
-            else:
-                a = _asarray(v, dtype=_float)
-                if a.size > 10000 or a.ndim > 2:
-                    entry = {{"kind": "type", "type": "array of shape " + _str(a.shape)}}
-                else:
-                    vals = [_float(x) for x in a.ravel()]
-                    if not all(_finite(x) for x in vals):
-                        entry = {{"kind": "nonfinite"}}
-                    else:
-                        entry = {{"kind": "array", "shape": _list(a.shape), "value": vals}}
-        except Exception:
-            entry = {{"kind": "type", "type": _type(v).__name__[:60]}}
-        text = _dumps(entry)
-        used += _len(text)
-        out[n] = entry if used <= _cap else {{"kind": "type", "type": "answer too large to read back"}}
-    return _record(_dumps(out))
-'''
 
 
 #: What each of the relay's notes (:mod:`.sandbox.relay`) means, by kind.
@@ -102,17 +52,6 @@ def death_reason(code):
     if code in (-11, 139):
         return "the kernel crashed (segmentation fault)"
     return f"the kernel exited (status {code})"
-
-
-def _answers(text):
-    """The checkpoint's JSON text as a dict of records, or None if it is not one."""
-    if not isinstance(text, str) or len(text) > 2 * MAX_ANSWER_JSON:
-        return None
-    try:
-        value = json.loads(text)
-    except (ValueError, RecursionError):
-        return None
-    return value if isinstance(value, dict) else None
 
 
 def run_notebook(nb, variables, spec: KernelSpec, spare: bool = False) -> RunResult:
@@ -142,7 +81,7 @@ def run_notebook(nb, variables, spec: KernelSpec, spare: bool = False) -> RunRes
 
 def _run_cells(nb, kernel, reader, checkpoint, limits, result) -> None:
     """Every code cell in ``kernel``, with a checkpoint after each; notes, status and answers go into ``result``."""
-    setup = kernel.execute(checkpoint_setup(reader), collect=False)
+    setup = kernel.execute(reader_source(reader), collect=False)
     if setup.status != RunStatus.OK:
         raise RuntimeError(f"the answer reader could not be set up ({setup.status}: {setup.error})")
     for k, cell in enumerate(nb.cells):
@@ -173,7 +112,7 @@ def _run_cells(nb, kernel, reader, checkpoint, limits, result) -> None:
             break
         ck = kernel.evaluate(checkpoint)
         result.notes.extend(relay_notes(dropped | kernel.relay_notes(), k + 1, limits))
-        answers = _answers(ck.value)
+        answers = read_records(ck.value)
         if answers is not None:
             result.answers = answers
         elif ck.status in (RunStatus.OK, RunStatus.TIMEOUT) and "answers could not be read back" not in " ".join(result.notes):
