@@ -25,6 +25,8 @@
     timezone = "America/Chicago"        # the course instance's time zone (default: UTC)
     self_enrollment = false             # students enroll themselves (default: no, the staff adds them)
     attempts = 3                        # attempts per question in an Exam (default: 1)
+    workbook = "variables"              # workspace questions graded by the workbook's answer variables in
+                                        # PrairieLearn's external grader (default "boxes": the answer boxes)
 
 Per-student seeds are HMAC-SHA256(secret, assignment id, student, problem id):
 without the secret nobody can regenerate another student's variant or the key. Exam
@@ -52,7 +54,8 @@ TOP_KEYS = {"title", "id", "course", "secret", "secret_file", "secret_env", "pro
 PAPER_KEYS = {"page_break", "working_space"}
 #: Paper defaults: problems flow (a midterm), working space sized by each part's answer.
 PAPER_DEFAULTS = {"page_break": "none", "working_space": "auto"}
-PL_KEYS = {"type", "set", "number", "course_instance", "release", "due", "timezone", "self_enrollment", "attempts"}
+PL_KEYS = {"type", "set", "number", "course_instance", "release", "due", "timezone", "self_enrollment", "attempts",
+           "workbook"}
 _DATE = re.compile(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\Z")
 PROBLEM_KEYS = {"type", "points", "title", "options", "id", "working_space", "workspace", "grading"}
 
@@ -272,7 +275,10 @@ def _prairielearn(table) -> dict:
     out = {"type": kind, "set": table.get("set", kind), "number": table.get("number", "1"),
            "course_instance": table.get("course_instance", "Kinegrade"), **dates,
            "timezone": table.get("timezone", "UTC"), "self_enrollment": table.get("self_enrollment", False),
-           "attempts": table.get("attempts", 1)}
+           "attempts": table.get("attempts", 1), "workbook": table.get("workbook", "boxes")}
+    if out["workbook"] not in ("boxes", "variables"):
+        raise ValueError(f"spec: prairielearn.workbook must be 'boxes' (the answer boxes are graded) or 'variables' "
+                         f"(the workbook's answer variables, in PrairieLearn's external grader); got {out['workbook']!r}")
     if not _is_time_zone(out["timezone"]):
         raise ValueError(f"spec: prairielearn.timezone must be an IANA time zone such as 'America/Chicago' or 'UTC'; "
                          f"got {out['timezone']!r}")

@@ -24,7 +24,8 @@ from ..files import atomic_write
 from ..problems import problem_type
 from ..problems.spec import Spec, slugify
 from ..templating import render
-from .workspace import WORKSPACE_OPTIONS
+from .external import EXTERNAL_OPTIONS
+from .workspace import WORKBOOK_REQUIRED, WORKSPACE_OPTIONS
 
 NAMESPACE = uuid.UUID("6f1c3c1e-8a51-4c43-9a7e-6b0d6c1f2a10")
 #: info.json keys PrairieLearn's strict question schema allows.
@@ -51,10 +52,10 @@ RUNTIME = (
     "problems/catalogue/jacobians.py", "problems/catalogue/dh.py", "problems/catalogue/velocity.py",
     "problems/catalogue/statics.py", "problems/catalogue/ik.py",
     "grader/__init__.py", "grader/analytics.py", "grader/answers.py", "grader/compare.py", "grader/grading.py",
-    "grader/ik.py", "grader/parse.py", "grader/results.py",
+    "grader/ik.py", "grader/parse.py", "grader/records.py", "grader/results.py",
     "render/__init__.py", "render/html.py", "render/answers.py", "render/markdown.py", "render/plain.py", "render/sheet.py",
     "render/workbook.py", "render/figures/__init__.py", "render/figures/svg.py",
-    "prairielearn/__init__.py", "prairielearn/runtime.py", "prairielearn/workspace.py",
+    "prairielearn/__init__.py", "prairielearn/runtime.py", "prairielearn/workspace.py", "prairielearn/external.py",
     "templates/notebooks/ikin_api.py",
 )
 
@@ -257,17 +258,22 @@ def export_course(spec: Spec, out_dir, workspace: bool = False) -> ExportReport:
         info = {"uuid": question_uuid(qid), "type": "v3", "title": f"{spec.title}: {p.title}", "topic": pt.topic,
                 "tags": ["kinegrade", p.type, _difficulty(p.options)]}
         ws = workspace or p.workspace
+        variables = ws and spec.prairielearn["workbook"] == "variables"
         if ws:  # one variant per student, so the workspace is not reset by a new variant (PrairieLearn's advice)
             info |= {"singleVariant": True, "workspaceOptions": dict(WORKSPACE_OPTIONS)}
+        if variables:  # the workbook is the answer: a required file, graded in PrairieLearn's Python grader image
+            info |= {"gradingMethod": "External", "externalGradingOptions": EXTERNAL_OPTIONS,
+                     "workspaceOptions": dict(WORKSPACE_OPTIONS, gradedFiles=list(WORKBOOK_REQUIRED))}
         if not set(info) <= INFO_KEYS:
             raise ValueError(f"info.json: keys {sorted(set(info) - INFO_KEYS)} are not in PrairieLearn's schema")
         atomic_write(qdir / "info.json", json.dumps(info, indent=2) + "\n")
-        atomic_write(qdir / "question.html", render("prairielearn", "prairielearn/question.html.j2", title=p.title, workspace=ws))
+        atomic_write(qdir / "question.html", render("prairielearn", "prairielearn/question.html.j2", title=p.title, workspace=ws,
+                                                   variables=variables))
         docstring_title = p.title.replace("\\", "/").replace('"""', "'''")
         atomic_write(qdir / "server.py", render("prairielearn", "prairielearn/server.py.j2", title=docstring_title, type=p.type,
                                                 version=__version__, runtime=rid, options=repr(dict(sorted(p.options.items()))),
                                                 grading=repr({"points": float(p.points)} | p.grading.to_dict()),
-                                                workspace=ws))
+                                                workspace=ws, variables=variables))
         qids.append(qid)
     removed = []
     for stale in sorted(set(old.get("questions", ())) - {q.split("/", 1)[1] for q in qids}):
@@ -278,4 +284,10 @@ def export_course(spec: Spec, out_dir, workspace: bool = False) -> ExportReport:
     atomic_write(qroot / MANIFEST, json.dumps({"title": spec.title, "assignment": spec.slug, "runtime": rid,
                                                "questions": [p.id for p in spec.problems]}, indent=2) + "\n")
     assessment, notes = _assessment(out, spec, qids)
+    if spec.prairielearn["workbook"] == "variables":
+        boxed = [p.id for p in spec.problems if not (workspace or p.workspace)]
+        notes += (("prairielearn.workbook = 'variables' grades workspace questions by their workbook in PrairieLearn's "
+                   "external grader (prairielearn/grader-python; the course needs external grading enabled)"
+                   + (f"; {', '.join(boxed)} are not workspace questions (--workspace) and are graded by their boxes"
+                      if boxed else "")),)
     return ExportReport(out, tuple(qids), created, tuple(topics), tuple(tags), tuple(removed), assessment, notes)

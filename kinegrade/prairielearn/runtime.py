@@ -39,14 +39,15 @@ import numpy as np
 
 from ..grader import FormatError, grade_instance, parse_matrix
 from ..problems import generate as generate_instance
-from ..render.figures.svg import render_svg
 from ..problems.model import Kind
 from ..problems.points import integer_weights
 from ..problems.policy import GradingPolicy
 from ..render.answers import shown, typed
+from ..render.figures.svg import render_svg
 from ..render.html import escape, inline_html, markdown_html
 from ..render.plain import plain_text
 from ..render.sheet import problem_sheet
+from ..render.workbook import variable
 from .workspace import workspace_files
 
 SEED_MODULUS = 2 ** 63
@@ -128,14 +129,18 @@ def _choice_keys(n):
 
 # --- phases ----------------------------------------------------------------------------
 
-def generate(data, type_id, options, grading, workspace=False):
-    """Fill ``params`` (the rendered student view) and ``correct_answers``; with ``workspace``, the JupyterLab files."""
+def generate(data, type_id, options, grading, workspace=False, variables=False):
+    """Fill ``params`` (the rendered student view) and ``correct_answers``; with ``workspace``, the JupyterLab files;
+    with ``variables`` (graded by the workbook's variables, :mod:`.external`), what the external grader needs to draw
+    the instance again (the type, options and grading: nothing of the key)."""
     inst = instance_of(data, type_id, options, grading)
     view = inst.student_view()
     sheet = problem_sheet(view, 1)
     params = data["params"]
     if workspace:
-        params["_workspace_files"] = workspace_files(view, inst.title)
+        params["_workspace_files"] = workspace_files(view, inst.title, boxes=not variables)
+    if variables:
+        params["external"] = {"type": type_id, "options": dict(options), "grading": grading}
     params["fingerprint"] = fingerprint(inst)
     params["reads_rows_as_columns"] = True  # for the local tester: a row typed for a column is graded as the column
     params["statement"] = markdown_html(sheet.statement)
@@ -145,7 +150,7 @@ def generate(data, type_id, options, grading, workspace=False):
     for p, weight in zip(sheet.parts, integer_weights([s.points for s in view.slots])):
         slot, part = p.slot, inst.part(p.name)
         t = slot.tolerance
-        entry = {"name": slot.name, "prompt": inline_html(p.prompt), "label": plain_text(p.prompt), "help": p.typing_help,
+        entry = {"name": slot.name, "variable": variable(0, slot.name), "prompt": inline_html(p.prompt), "label": plain_text(p.prompt), "help": p.typing_help,
                  "matrix": not slot.kind.is_number, "scalar": slot.kind == Kind.SCALAR, "count": slot.kind == Kind.COUNT,
                  "choice": slot.kind == Kind.CHOICE, "weight": weight, "comparison": t.mode.value, "rtol": float(t.rtol),
                  "atol": float(t.atol), "digits": int(t.digits), "choices": []}
@@ -330,6 +335,17 @@ def test(data, type_id, options, grading):
         return
     write_scores(data, inst, grade_instance(inst, subs), {})
     data["feedback"].clear()
+
+
+def test_variables(data, type_id, options, grading):
+    """PrairieLearn's tester on a question graded by its workbook (:mod:`.external`): its submissions carry no
+    files, so each is invalid for the missing required ``Workbook.ipynb`` (what ``pl-workspace`` says), predicted."""
+    from .workspace import WORKBOOK
+
+    data["partial_scores"].clear()
+    data["format_errors"].clear()
+    data["format_errors"]["_files"] = [f"The following required files were missing: {WORKBOOK}"]
+    data["score"] = 0.0
 
 
 def file(data, type_id, options, grading):

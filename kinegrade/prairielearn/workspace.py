@@ -30,11 +30,19 @@ IKIN_API = "ikin_api.py"
 IKIN_API_COURSE_FILE = "kinegrade_pl/templates/notebooks/ikin_api.py"
 #: PrairieLearn's maintained JupyterLab image with Python (its labels: home /home/jovyan, port 8080); it opens
 #: LAUNCH_FILE_NAME, and the graded file is a pattern so that it is optional (see the module docstring).
+#: With ``workbook = "variables"`` the workbook is what is graded: a required file (a plain name).
+WORKBOOK_REQUIRED = ["Workbook.ipynb"]
 WORKSPACE_OPTIONS = {"image": "prairielearn/workspace-jupyterlab-python", "port": 8080, "home": "/home/jovyan",
                      "gradedFiles": ["Workbook.ipyn[b]"], "environment": {"LAUNCH_FILE_NAME": WORKBOOK}}
 #: The workspace files of one variant stay well under this many bytes (they are stored in the variant's params).
 MAX_BYTES = 200_000
 
+#: The introduction when the workbook's answer variables are what is graded (``workbook = "variables"``).
+HOW_TO_VARIABLES = ("Work in this notebook and set each answer variable (the cells marked for it): they are what is "
+                    "graded. Run the cells from the top (the cell tagged `parameters` defines the given data); "
+                    "`ikin_api.py` next to this notebook has `IKinBody` and `IKinSpace` (Modern Robotics' conventions: "
+                    "screws $[\\omega; v]$ as columns, radians). Save the notebook and submit: the grader runs its code "
+                    "cells from the top and grades the answer variables.")
 HOW_TO = ("Work in this notebook, then type your answers into the boxes of the question beside it: the boxes are "
           "what is graded. Run the cells from the top (the cell tagged `parameters` defines the given data); "
           "`ikin_api.py` next to this notebook has `IKinBody` and `IKinSpace` (Modern Robotics' conventions: screws "
@@ -42,7 +50,7 @@ HOW_TO = ("Work in this notebook, then type your answers into the boxes of the q
           "with each submission, for your instructor to see.")
 
 
-def workbook(view: StudentView, title: str) -> dict:
+def workbook(view: StudentView, title: str, boxes: bool = True) -> dict:
     """The variant's workbook as an nbformat 4 notebook (a dict), from the student view only (the one workbook
     builder's layout, :mod:`kinegrade.render.workbook`, with the workspace's introduction and a last cell that
     prints what to type into each box).
@@ -56,13 +64,14 @@ def workbook(view: StudentView, title: str) -> dict:
     """
     if not isinstance(view, StudentView):
         raise TypeError("workbook takes a StudentView: a workspace is built from the student view only")
-    return build_workbook([problem_sheet(view, 1, title)], intro=f"# {title}\n\n{HOW_TO}",
-                          figure_note="(The figure is on the question's page.)", what_to_type=True)
+    return build_workbook([problem_sheet(view, 1, title)], intro=f"# {title}\n\n{HOW_TO if boxes else HOW_TO_VARIABLES}",
+                          figure_note="(The figure is on the question's page.)", what_to_type=boxes)
 
 
-def workspace_files(view: StudentView, title: str) -> list:
-    """``data["params"]["_workspace_files"]`` for a variant: the workbook and ikin_api.py, both as UTF-8 contents."""
-    text = json.dumps(workbook(view, title), indent=1, ensure_ascii=False) + "\n"
+def workspace_files(view: StudentView, title: str, boxes: bool = True) -> list:
+    """``data["params"]["_workspace_files"]`` for a variant: the workbook and ikin_api.py, both as UTF-8 contents
+    (``boxes``: the boxes are graded and the workbook's last cell prints what to type into them)."""
+    text = json.dumps(workbook(view, title, boxes), indent=1, ensure_ascii=False) + "\n"
     if len(text.encode()) > MAX_BYTES:
         raise ValueError(f"workspace: the workbook is {len(text.encode())} bytes; at most {MAX_BYTES} fit in a variant's params")
     return [{"name": WORKBOOK, "contents": text, "mode": 0o644},

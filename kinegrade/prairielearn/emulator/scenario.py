@@ -16,6 +16,7 @@ import itertools
 import numpy as np
 
 from .elements import ElementError, elements, from_json, is_glob, typed, weighted_score
+from .external import check_external
 from .mustache import render_mustache
 from .phases import Failure, run_phase, submit
 from .workspace import check_workspace
@@ -73,10 +74,17 @@ def _saved_files(base):
     return out
 
 
-def check_variant(server, question_html, seed, report, workspace=None):
-    """``workspace``: (course folder, question folder, the question's ``workspaceOptions`` or None)."""
+def check_variant(server, question_html, seed, report, workspace=None, external=None):
+    """``workspace``: (course folder, question folder, the question's ``workspaceOptions`` or None); ``external``: its
+    ``externalGradingOptions`` when it is graded externally (:mod:`.external`)."""
     base = {"params": {}, "correct_answers": {}, "variant_seed": seed, "options": {}}
     run_phase(server, "generate", base, seed)
+    if external is not None:
+        render_mustache(question_html, [base])
+        if workspace is not None:
+            check_workspace(base, workspace[0], workspace[1], workspace[2] is not None, report)
+        check_external(workspace[0], external, base, report)
+        return
     options = workspace[2] if workspace is not None else None
     if options is not None:  # PrairieLearn: a workspace's graded files that are not globs are required, before prepare
         required = [g for g in options.get("gradedFiles", []) if isinstance(g, str) and not is_glob(g)]

@@ -38,15 +38,17 @@ def main(argv=None):
             raise Failure("no server.py (only questions with a server.py are exercised)")
         try:
             with open("info.json", encoding="utf-8") as fh:
-                options = json.load(fh).get("workspaceOptions")
+                info = json.load(fh)
+            options = info.get("workspaceOptions")
+            external = info.get("externalGradingOptions") if info.get("gradingMethod") == "External" else None
         except (OSError, ValueError, TypeError, AttributeError):
-            options = None
+            options = external = None
         workspace = (os.path.abspath(course), os.path.abspath("."), options if isinstance(options, dict) else None)
         rng = random.Random(seed0)
         for _ in range(variants):
             seed = rng.randrange(2 ** 32)
             try:
-                check_variant(server, question_html, seed, report, workspace)
+                check_variant(server, question_html, seed, report, workspace, external)
             except Failure as exc:
                 report["failures"].append(f"variant {seed}: {exc}")
             except Exception:

@@ -20,7 +20,6 @@ import numpy as np
 
 from .phases import Failure
 
-
 #: A variant's dynamic workspace files are stored with its params: keep them small.
 WORKSPACE_MAX_BYTES = 1_000_000
 _RUN_PARAMETERS = r"""

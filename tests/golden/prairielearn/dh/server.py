@@ -12,10 +12,11 @@ TYPE = "dh-link-transform"
 OPTIONS = {'convention': 'standard', 'hand': True}
 GRADING = {'points': 4.0, 'credit': {}, 'tolerance': {}, 'parts': {}}  # the problem's points and the course's policy, applied as in every output
 WORKSPACE = False  # a Jupyter workspace question: each variant's workbook and ikin_api.py
+VARIABLES = False  # graded by the workbook's answer variables (external grader), not boxes
 
 
 def generate(data):
-    runtime.generate(data, TYPE, OPTIONS, GRADING, workspace=WORKSPACE)
+    runtime.generate(data, TYPE, OPTIONS, GRADING, workspace=WORKSPACE, variables=VARIABLES)
 
 
 def parse(data):

@@ -12,10 +12,11 @@ TYPE = "poe-home"
 OPTIONS = {'joints': '', 'n': 3, 'robot': 'random'}
 GRADING = {'points': 4.0, 'credit': {'missing-home': 0.25, 'transposed': 0.5, 'twist-order-swapped': 0.5}, 'tolerance': {}, 'parts': {}}  # the problem's points and the course's policy, applied as in every output
 WORKSPACE = False  # a Jupyter workspace question: each variant's workbook and ikin_api.py
+VARIABLES = False  # graded by the workbook's answer variables (external grader), not boxes
 
 
 def generate(data):
-    runtime.generate(data, TYPE, OPTIONS, GRADING, workspace=WORKSPACE)
+    runtime.generate(data, TYPE, OPTIONS, GRADING, workspace=WORKSPACE, variables=VARIABLES)
 
 
 def parse(data):
