@@ -31,11 +31,32 @@ def rank_needed(n: int) -> int:
     return min(int(n), 6)
 
 
+def coaxial_pairs(S) -> list:
+    """Pairs ``(i, j)`` (1-based) of joints whose screws (columns of ``S``, 6×n) are parallel: two revolute joints on
+    one line, or two prismatic joints along one direction. Their Jacobian columns are equal up to scale at every pose.
+
+    Examples
+    --------
+    >>> S = np.array([[0, 0, 1, 0, 0, 0], [0, 0, 2, 0, 0, 0], [0, 0, 1, 0, -1, 0]], float).T
+    >>> coaxial_pairs(S)
+    [(1, 2)]
+    """
+    S = np.asarray(S, dtype=float)
+    n = S.shape[1]
+    return [(i + 1, j + 1) for i in range(n) for j in range(i + 1, n)
+            if np.linalg.matrix_rank(S[:, [i, j]], tol=1e-9) < 2]
+
+
 def require_independent_axes(rb: Robot) -> None:
     """Redraw a random robot whose screw axes are dependent (two revolute joints on one line,
-    parallel prismatic joints, ...): its Jacobian repeats a column at every pose."""
-    if np.linalg.matrix_rank(rb.screws_space(), tol=1e-9) < rank_needed(rb.n):
+    parallel prismatic joints, ...): its Jacobian repeats a column at every pose. With more than six
+    joints the set is always dependent, so the rule is that no two joints share an axis."""
+    S = rb.screws_space()
+    if np.linalg.matrix_rank(S, tol=1e-9) < rank_needed(rb.n):
         raise IllPosed("dependent screw axes (the Jacobian would repeat a column)")
+    pairs = coaxial_pairs(S)
+    if pairs:
+        raise IllPosed("two joints share an axis (the Jacobian repeats a column)")
 
 
 def require_conditioned(J, what: str, bound: float = CONDITION_BOUND) -> None:
@@ -94,10 +115,25 @@ def require_generic_rank(rb: Robot, rng, tries: int = 3) -> None:
     raise IllPosed("a degenerate arm (coaxial or dependent joints at every pose)")
 
 
+def require_generic_independence(rb: Robot) -> None:
+    """Redraw an arm whose joints are dependent at every pose: a rank-deficient Jacobian, or two joints on one
+    line (a DH row with a = α = 0), seen at generic joint values. The home pose of a DH table is often singular by
+    itself, so the screws at home are not the test; the values come from a fixed generator, not the problem's."""
+    probe = np.random.default_rng(20261220)
+    S = rb.screws_space()
+    for _ in range(3):
+        J = jacobian_space(S, probe.uniform(-np.pi, np.pi, rb.n))
+        if np.linalg.matrix_rank(J, tol=1e-8) == rank_needed(rb.n) and not coaxial_pairs(J):
+            return
+    raise IllPosed("joints dependent at every pose (a rank-deficient Jacobian, or two joints on one line)")
+
+
 def pick_dh_robot(rng, robot, convention, joints, n, hand) -> Robot:
     """A random DH table (``"auto"``: standard), or a named DH robot in the convention asked."""
-    if robot == "random":
-        return random_dh_robot(rng, joints or None, n, "standard" if convention == "auto" else convention, hand)
+    if robot == "random":  # a row with a = α = 0 puts two joints on one line: redrawn
+        rb = random_dh_robot(rng, joints or None, n, "standard" if convention == "auto" else convention, hand)
+        require_generic_independence(rb)
+        return rb
     return with_convention(named_robot(robot), convention)
 
 

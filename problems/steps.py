@@ -225,7 +225,7 @@ def ik_steps(result: IKResult) -> list:
 
 
 def dh_fk_steps(chain: DHChain, q) -> list:
-    """Each link transform ^{i−1}T_i, then ^0T_n as their product.
+    """Each link transform ^{i−1}T_i, then ^0T_n as their product (then ^0T_t when the chain has a tool).
 
     Examples
     --------
@@ -242,6 +242,9 @@ def dh_fk_steps(chain: DHChain, q) -> list:
     n = chain.n
     prod = r" ".join(r"{}^{%d}T_{%d}" % (i, i + 1) for i in range(n))
     steps.append(Step("Forward kinematics", r"{}^{0}T_{%d} = %s = %s" % (n, prod, latex_matrix(T)), T))
+    if chain.tool is not None:  # the key is the tool frame's pose: the steps end on it
+        T = T @ chain.tool
+        steps.append(Step("Tool frame", r"{}^{0}T_{t} = {}^{0}T_{%d}\,{}^{%d}T_{t} = %s" % (n, n, latex_matrix(T)), T))
     return steps
 
 

@@ -258,6 +258,27 @@ def dh_text(chain) -> str:
         rows.append(f"| {i} | {num(a, GIVEN_DIGITS)} | {al_s} | {d_s} | {theta_s} |")
     text = f"DH table, {name} convention:\n\n" + "\n".join(rows)
     if chain.tool is not None:
-        text += (f"\n\nThe tool frame is fixed to frame {len(chain.joints)} by "
-                 f"$$T_{{tool}} = {tex(chain.tool, GIVEN_DIGITS)}$$")
+        n = len(chain.joints)
+        text += (f"\n\nThe tool frame $\\{{t\\}}$ is fixed to frame {n} by "
+                 f"$${{}}^{{{n}}}T_{{t}} = {tex(chain.tool, GIVEN_DIGITS)}$$")
     return text
+
+
+def end_frame(chain) -> tuple:
+    """How a statement names the frame a DH key is about: ``(subscript, words)``.
+
+    With a tool (:attr:`~kinegrade.reference.DHChain.tool`, which the key includes) it is the tool
+    frame ``{t}``; otherwise the last link frame.
+
+    Examples
+    --------
+    >>> from kinegrade.reference import DHChain
+    >>> end_frame(DHChain([[1, 0, 0, 0], [1, 0, 0, 0]], "RR", "standard"))
+    ('2', 'frame 2')
+    >>> print(*end_frame(DHChain([[1, 0, 0, 0], [1, 0, 0, 0]], "RR", "standard").with_convention("modified")))
+    t the tool frame $\\{t\\}$
+    """
+    if chain.tool is not None:
+        return "t", "the tool frame $\\{t\\}$"
+    n = len(chain.joints)
+    return str(n), f"frame {n}"

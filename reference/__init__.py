@@ -18,7 +18,7 @@ from .dh import (
     link_transforms,
     transform_from_dh,
 )
-from .ik import IKIterate, IKResult, ik_body, ik_space, solve_ik
+from .ik import IKIterate, IKResult, ik_body, ik_printed, ik_space, solve_ik
 from .poe import (
     body_screws_from_space,
     fk_body,

@@ -239,8 +239,9 @@ def screw_columns(name: str, S):
     return arr, cols
 
 
-def transform_tuple(name: str, T):
-    """``as_transform`` returning the 12-tuple (R row-major, p) of Python floats."""
+def transform_tuple(name: str, T, tol: float = None):
+    """``as_transform`` returning the 12-tuple (R row-major, p) of Python floats (``tol``: the orthonormality
+    tolerance, :data:`ORTHONORMAL_TOL` unless given)."""
     try:
         arr = np.asarray(T, dtype=float)
     except (TypeError, ValueError):
@@ -255,7 +256,7 @@ def transform_tuple(name: str, T):
             and isfinite(px + py + pz)
         )
         if ok:
-            tol = ORTHONORMAL_TOL
+            tol = ORTHONORMAL_TOL if tol is None else tol
             d0 = a00 * a00 + a10 * a10 + a20 * a20 - 1.0
             d1 = a01 * a01 + a11 * a11 + a21 * a21 - 1.0
             d2 = a02 * a02 + a12 * a12 + a22 * a22 - 1.0

@@ -16,7 +16,7 @@ evaluated at the returned θ, so it never claims a pose it did not reach.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import pi, sqrt
+from math import acos, pi, sin, sqrt, tan
 
 import numpy as np
 
@@ -93,22 +93,44 @@ def _body_twist(T_sb, T_sd):
     return K.twist_log6(K.mul(K.inverse(T_sb), T_sd))
 
 
+def _log6_acos(A):
+    """The twist Vθ of a 12-tuple transform by the textbook's formulas (Modern Robotics, Algorithms 3.1 and 3.2):
+    θ = acos((tr R − 1)/2), [ω]θ = θ (R − Rᵀ)/(2 sin θ), no rotation at all once (tr R − 1)/2 ≥ 1, and
+    v = G⁻¹(θ) p. On a rotation printed to a few decimals these differ from :func:`_kernels.log6` by the
+    rounding, and that is what ``IKinBody`` on the printed numbers computes; an exact π turn uses log6.
+    """
+    r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz = A
+    c = (r00 + r11 + r22 - 1.0) / 2.0
+    if c >= 1.0:
+        return (0.0, 0.0, 0.0, px, py, pz)
+    if c <= -1.0:
+        return K.twist_log6(A)
+    theta = acos(c)
+    k = theta / (2.0 * sin(theta))
+    wx, wy, wz = k * (r21 - r12), k * (r02 - r20), k * (r10 - r01)  # ωθ
+    W = np.array([[0.0, -wz, wy], [wz, 0.0, -wx], [-wy, wx, 0.0]])
+    G_inv = np.eye(3) - W / 2.0 + (1.0 / theta - 1.0 / tan(theta / 2.0) / 2.0) * (W @ W) / theta
+    vx, vy, vz = (G_inv @ np.array([px, py, pz])).tolist()
+    return (wx, wy, wz, vx, vy, vz)
+
+
 def _norms(V):
     return sqrt(V[0] * V[0] + V[1] * V[1] + V[2] * V[2]), sqrt(V[3] * V[3] + V[4] * V[4] + V[5] * V[5])
 
 
-def _classic(cols, M_t, T_sd, theta, eomg, ev, max_iterations, frame):
-    """The Newton–Raphson loop of IKinBody (frame="body") or IKinSpace (frame="space")."""
+def _classic(cols, M_t, T_sd, theta, eomg, ev, max_iterations, frame, log=K.twist_log6):
+    """The Newton–Raphson loop of IKinBody (frame="body") or IKinSpace (frame="space"); ``log`` takes the
+    error transform T_sb⁻¹ T_sd to the body twist."""
     theta = list(theta)
     history = []
 
     def error(theta):
         if frame == "body":
             T_sb, J = K.fk_jacobian_body(cols, M_t, theta)
-            V = _body_twist(T_sb, T_sd)
+            V = log(K.mul(K.inverse(T_sb), T_sd))
         else:
             T_sb = K.from_rows16(K.fk_space(cols, M_t, theta))
-            V = K.adjoint_apply(T_sb, *_body_twist(T_sb, T_sd))
+            V = K.adjoint_apply(T_sb, *log(K.mul(K.inverse(T_sb), T_sd)))
             J = K.jacobian_space_columns(cols, theta)
         return V, J
 
@@ -127,10 +149,10 @@ def _classic(cols, M_t, T_sd, theta, eomg, ev, max_iterations, frame):
     return IKResult(_frozen(theta), bool(done), i, w_err, v_err, tuple(history), frame)
 
 
-def _prepare(name_screws, screws, M, T_sd, theta0, eomg, ev, max_iterations):
+def _prepare(name_screws, screws, M, T_sd, theta0, eomg, ev, max_iterations, target_tol=None):
     _, cols = screw_columns(name_screws, screws)
     _, M_t = transform_tuple("M", M)
-    _, T_t = transform_tuple("T_sd", T_sd)
+    _, T_t = transform_tuple("T_sd", T_sd, target_tol)
     theta = angle_list("theta0", theta0, len(cols))
     eomg = as_positive("eomg", eomg)
     ev = as_positive("ev", ev)
@@ -172,6 +194,38 @@ def ik_body(B, M, T_sd, theta0, eomg=1e-3, ev=1e-3, max_iterations=20) -> IKResu
     """
     cols, M_t, T_t, theta, eomg, ev, n_max = _prepare("B", B, M, T_sd, theta0, eomg, ev, max_iterations)
     return _classic(cols, M_t, T_t, theta, eomg, ev, n_max, "body")
+
+
+#: How far from SE(3) a printed target may be (entries rounded to 4 decimals are within about 2e-4).
+PRINTED_TOL = 1e-3
+
+
+def ik_printed(frame: str, screws, M, T_sd, theta0, eomg=1e-3, ev=1e-3, max_iterations=20) -> IKResult:
+    """Newton–Raphson on a target pose as a statement prints it: :func:`ik_body` (``frame="body"``, screws B) or
+    :func:`ik_space` (``"space"``, screws S) with ``T_sd``'s entries rounded, so not quite in SE(3) (its rotation
+    orthonormal within :data:`PRINTED_TOL`), iterated as ``IKinBody``/``IKinSpace`` run on those numbers: the
+    error twist by the textbook's acos formulas (:func:`_log6_acos`), which on rounded numbers differ from the
+    exact log by the rounding, enough to move the last iterate across a tolerance.
+
+    Parameters
+    ----------
+    frame : {"body", "space"}
+    screws : array-like, shape (6, n), B (body) or S (space)
+    M, T_sd : array-like, shape (4, 4); theta0 : array-like, shape (n,); eomg, ev, max_iterations : as ik_body
+
+    Examples
+    --------
+    >>> B = np.array([[0, 0, -1, 2, 0, 0], [0, 0, 0, 0, 1, 0], [0, 0, 1, 0, 0, 0.1]]).T
+    >>> M = [[-1, 0, 0, 0], [0, 1, 0, 6], [0, 0, -1, 2], [0, 0, 0, 1]]
+    >>> T = [[0, 1, 0, -5], [1, 0, 0, 4], [0, 0, -1, 1.6858], [0, 0, 0, 1]]
+    >>> ik_printed("body", B, M, np.round(T, 3), [1.5, 2.5, 3], 0.01, 0.001).success
+    True
+    """
+    if frame not in ("body", "space"):
+        raise ValueError(f"frame: expected 'body' or 'space'; got {frame!r}")
+    name = "B" if frame == "body" else "S"
+    cols, M_t, T_t, theta, eomg, ev, n_max = _prepare(name, screws, M, T_sd, theta0, eomg, ev, max_iterations, PRINTED_TOL)
+    return _classic(cols, M_t, T_t, theta, eomg, ev, n_max, frame, _log6_acos)
 
 
 def ik_space(S, M, T_sd, theta0, eomg=1e-3, ev=1e-3, max_iterations=20) -> IKResult:

@@ -87,6 +87,19 @@ def check_matrix_log(i, p):
     exact = i.options["hand"]  # exact data: the key reproduces the printed T exactly (no rounding residue)
     assert close(mr.MatrixExp6(mr.VecTose3(S * t)), np.array(p["T"]), 1e-9 if exact else 2e-4)
     assert t <= np.pi or i.options["case"] == "translation"
+    # A student's route on the printed numbers: MR's MatrixLog6 of T as printed earns full marks (issue 26).
+    V = mr.se3ToVec(mr.MatrixLog6(np.array(p["T"])))
+    norm = np.linalg.norm(V[:3]) or np.linalg.norm(V[3:])
+    assert_full_marks(i, {"S": (V / norm).reshape(-1, 1), "theta": [[norm]]})
+
+
+def assert_full_marks(inst, answers):
+    """What a student computes from the statement's own numbers scores 1 on each part named."""
+    from kinegrade.grader import grade
+
+    for name, value in answers.items():
+        g = grade(inst.part(name), np.asarray(value, float))
+        assert g.score == 1, f"{name}: the student's route on the printed data scores {g.score} ({g.feedback})"
 
 
 def check_adjoint_twist(i, p):
@@ -113,6 +126,32 @@ def independent_axes(S, inst=None):
         return
     S = np.asarray(S, float)
     assert np.linalg.matrix_rank(S, tol=1e-9) == min(S.shape[1], 6), "dependent screw axes"
+    assert not coaxial(S), f"joints {coaxial(S)[0]} share an axis"
+
+
+def coaxial(S):
+    """Pairs of joints (1-based) whose screws are parallel (written here apart from the generator's rule)."""
+    S = np.asarray(S, float)
+    out = []
+    for a in range(S.shape[1]):
+        for b in range(a + 1, S.shape[1]):
+            u, v = S[:, a] / np.linalg.norm(S[:, a]), S[:, b] / np.linalg.norm(S[:, b])
+            if min(np.abs(u - v).max(), np.abs(u + v).max()) < 1e-9:
+                out.append((a + 1, b + 1))
+    return out
+
+
+def dh_independent(i, p):
+    """Fairness for random DH tables: no joints on one line and a full-rank Jacobian at generic joint values,
+    by finite differences of the table's own forward kinematics."""
+    if i.options.get("robot") != "random":
+        return
+    rng = np.random.default_rng(7)
+    f = literal_fk(i, p) if i.type in ("dh-fk", "dh-jacobian", "dh-to-poe") else (lambda q: dh_tool_fk(p, q))
+    J = fd_geometric(f, rng.uniform(-np.pi, np.pi, len(p["joints"])))
+    assert np.linalg.matrix_rank(J, tol=1e-5) == min(J.shape[1], 6), "joints dependent at every pose"
+    w = np.vstack([J[3:], J[:3]])  # as twists [ω; v] of the tool point: coaxial revolute joints give equal columns
+    assert not coaxial(w), f"DH joints {coaxial(w)[0]} on one line"
 
 
 def full_rank_at(S, theta, inst=None):
@@ -203,22 +242,43 @@ def _convention_honoured(i, p):
         assert close(dh_tool_fk(p, q), dh_tool_fk(native, q))
 
 
+def literal_fk(i, p):
+    """FK of the frame the statement itself names, read from its words (issue 26): the tool frame {t} when it
+    asks for ⁰T_t (or the velocity of its origin) and prints ⁿT_t, else frame n, with no tool at all."""
+    import re
+
+    n = len(p["joints"])
+    asked = re.search(r"\{\}\^0T_\{(\w+)\}|origin of (the tool frame|frame \d+)", i.statement)
+    assert asked, "the statement names no frame"
+    tool = (asked.group(1) or asked.group(2)) in ("t", "the tool frame")
+    if tool:
+        assert "tool" in p and ("{}^{%d}T_{t} = " % n) in i.statement, "asks for the tool frame without defining it"
+    else:
+        assert (asked.group(1) or asked.group(2)) in (str(n), f"frame {n}") and "tool" not in p and "T_{t}" not in i.statement
+    dh, jt, conv = _dh(p)
+    return lambda q: dh_fk(dh, q, jt, conv) @ (np.array(p["tool"]) if tool else np.eye(4))
+
+
 def check_dh_fk(i, p):
     _convention_honoured(i, p)
-    assert close(ans(i, "T_0n"), dh_tool_fk(p, _q(p)))
+    dh_independent(i, p)
+    assert close(ans(i, "T_0n"), literal_fk(i, p)(_q(p)))
+    assert close(i.steps[-1].value, ans(i, "T_0n"))  # the worked steps end on the key
 
 
 def check_dh_jacobian(i, p):
     _convention_honoured(i, p)
-    J = fd_geometric(lambda q: dh_tool_fk(p, q), _q(p))
+    dh_independent(i, p)
+    J = fd_geometric(literal_fk(i, p), _q(p))
     assert np.abs(ans(i, "J") - J).max() < 1e-6
 
 
 def check_dh_to_poe(i, p):
     _convention_honoured(i, p)
+    dh_independent(i, p)
     dh, jt, conv = _dh(p)
     S, M = ans(i, "S"), ans(i, "M")
-    assert close(M, dh_tool_fk(p, np.zeros(len(jt))))
+    assert close(M, literal_fk(i, p)(np.zeros(len(jt))))
     q = np.linspace(-1.2, 0.9, len(jt))
     assert close(mr.FKinSpace(M, S, q), dh_tool_fk(p, q))
 
@@ -278,6 +338,7 @@ def check_static_torques(i, p):
         assert close(tau, [l1 * s2 * F[0] + (l2 + l1 * c2) * F[1], l2 * F[1]])  # Craig's closed form
     else:
         S, M = robot_poe(p)
+        independent_axes(S, i)
         assert close(tau, mr.JacobianSpace(S, np.array(p["theta"])).T @ np.array(p["F_s"]))
 
 
@@ -317,12 +378,34 @@ def check_ik_numerical(i, p):
     sv = np.linalg.svd(J0, compute_uv=False)
     assert sv[min(len(th0), 6) - 1] / sv[0] >= 0.01, "Newton-Raphson starts at a (near-)singular Jacobian"
     assert np.abs(ans(i, "theta1").ravel() - th0).max() <= 1.0, "the first step is huge"
-    mr_theta, ok = (mr.IKinBody(B, M, T, th0, 1e-3, 1e-3) if frame == "body" else mr.IKinSpace(S, M, T, th0, 1e-3, 1e-3))
-    assert ok and np.abs(mr_theta - theta).max() < 1e-2  # the key: where IKin converges, polished
+    T_printed = np.array(p["T_sd"])
+    mr_theta, ok = (mr.IKinBody(B, M, T_printed, th0, 1e-3, 1e-3) if frame == "body"
+                    else mr.IKinSpace(S, M, T_printed, th0, 1e-3, 1e-3))
+    polished = i.steps[-1].title.startswith("Polished")
+    # the key: where IKin converges on the printed T (exact data: polished to the exact root)
+    assert ok and np.abs(mr_theta - theta).max() < (1e-2 if polished else 1e-6)
     J = mr.JacobianBody(B, th0) if frame == "body" else mr.JacobianSpace(S, th0)
-    Vb = mr.se3ToVec(mr.MatrixLog6(mr.TransInv(mr.FKinSpace(M, S, th0)) @ T))
+    Vb = mr.se3ToVec(mr.MatrixLog6(mr.TransInv(mr.FKinSpace(M, S, th0)) @ np.array(p["T_sd"])))  # as printed
     V = Vb if frame == "body" else mr.Adjoint(mr.FKinSpace(M, S, th0)) @ Vb
-    assert np.abs(ans(i, "theta1").ravel() - (th0 + np.linalg.pinv(J) @ V)).max() < 1e-6
+    assert np.abs(ans(i, "theta1").ravel() - (th0 + np.linalg.pinv(J) @ V)).max() < 1e-4  # MR and we log a rounded T alike to 1e-5
+    # The student's route (issue 26): MR's own loop on T_sd as printed takes as many iterations as the steps show,
+    # and what it gives scores full marks; the steps end on the graded value, or say it was polished and show it.
+    th, k = th0.copy(), 0
+    while True:
+        T_sb = mr.FKinBody(M, B, th)
+        Vb = mr.se3ToVec(mr.MatrixLog6(mr.TransInv(T_sb) @ T_printed))
+        Vk = Vb if frame == "body" else mr.Adjoint(T_sb) @ Vb
+        if (np.linalg.norm(Vk[:3]) <= 1e-3 and np.linalg.norm(Vk[3:]) <= 1e-3) or k == 20:
+            break
+        Jk = mr.JacobianBody(B, th) if frame == "body" else mr.JacobianSpace(S, th)
+        th, k = th + np.linalg.pinv(Jk) @ Vk, k + 1
+    result = next(s for s in i.steps if s.title.startswith("Result: converged after"))
+    assert result.title == f"Result: converged after {k} iterations", (result.title, k)
+    assert_full_marks(i, {"theta": th.reshape(-1, 1)})
+    if polished:
+        assert close(i.steps[-1].value, theta) and np.abs(result.value - theta).max() < 1e-2
+    else:
+        assert result is i.steps[-1] and close(result.value, theta)
 
 
 def _wrapped_gap(a, b):
@@ -421,6 +504,7 @@ CHECKS = {name[len("check_"):].replace("_", "-"): fn for name, fn in globals().i
 
 #: Extra option sets beyond one-at-a-time changes of each enumerated option.
 EXTRA_SETS = {
+    "matrix-log": [{"case": "near-pi", "hand": False}, {"case": "rotation", "hand": False}],
     "jacobian-space": [{"joints": "RRR"}, {"joints": "RRPR"}, {"robot": "general", "n": 6}, {"n": 6}],
     "jacobian-body": [{"n": 6}, {"robot": "general", "n": 6}],
     "twist-from-rates": [{"joints": "RRR"}, {"n": 6}],
@@ -429,9 +513,12 @@ EXTRA_SETS = {
     "ik-numerical": [{"n": 6}, {"robot": "general", "n": 6}, {"joints": "RRR"}],
     "ik-spherical-wrist": [{"robot": "random", "convention": "modified"}],
     "dh-fk": [{"robot": "puma-560", "convention": "standard"}, {"robot": "ur5", "convention": "modified"},
-              {"robot": "scara", "convention": "modified"}, {"robot": "stanford", "convention": "modified"}],
-    "dh-jacobian": [{"robot": "puma-560", "convention": "standard"}, {"robot": "ur5", "convention": "modified"}],
-    "dh-to-poe": [{"robot": "puma-560", "convention": "standard"}, {"robot": "planar-3r", "convention": "modified"}],
+              {"robot": "scara", "convention": "modified"}, {"robot": "stanford", "convention": "modified"},
+              {"robot": "planar-2r", "convention": "modified"}, {"robot": "planar-3r", "convention": "modified"}],
+    "dh-jacobian": [{"robot": "puma-560", "convention": "standard"}, {"robot": "ur5", "convention": "modified"},
+                    {"robot": "planar-2r", "convention": "modified"}, {"robot": "planar-3r", "convention": "modified"}],
+    "dh-to-poe": [{"robot": "puma-560", "convention": "standard"}, {"robot": "planar-3r", "convention": "modified"},
+                  {"robot": "planar-2r", "convention": "modified"}],
 }
 
 

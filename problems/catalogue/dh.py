@@ -10,7 +10,7 @@ from ..mistakes import matrix_mistakes, swap_halves
 from ..model import Figure, Kind, Mistake, Step, part
 from ..options import DH_OPTIONS, dh_given, pick_dh_robot
 from ..registry import Draft, IllPosed, Option, register
-from ..text import CONVENTION_NOTE, angles_text, degrees, dh_text, num, tex
+from ..text import CONVENTION_NOTE, angles_text, degrees, dh_text, end_frame, num, tex
 
 
 def _other(convention):
@@ -76,10 +76,11 @@ def dh_fk(rng, robot, convention, joints, n, hand):
     reverse = np.linalg.multi_dot(links[::-1]) if len(links) > 1 else links[0]
     mistakes = [Mistake("dh-convention-swapped", ref.fk_dh(_other_chain(chain), q)),
                 Mistake("product-order", reverse), _degrees_mistake(chain, q)] + matrix_mistakes(T, transform=True)
+    end, words = end_frame(chain)
     statement = (f"The {rb.name} has the following {chain.convention} DH table (joint variables marked):\n\n{dh_text(chain)}\n\n"
-                 f"Find ${{}}^0T_{{{rb.n}}}$ at {angles_text(q, chain.joints)}.")
+                 f"Find ${{}}^0T_{{{end}}}$, the pose of {words}, at {angles_text(q, chain.joints)}.")
     return Draft(dh_given(rb) | {"q": q}, statement,
-                 [part("T_0n", f"${{}}^0T_{{{rb.n}}}$", Kind.TRANSFORM, T, mistakes)], rs.dh_fk_steps(chain, q),
+                 [part("T_0n", f"${{}}^0T_{{{end}}}$", Kind.TRANSFORM, T, mistakes)], rs.dh_fk_steps(chain, q),
                  Figure(rb))
 
 
@@ -95,11 +96,13 @@ def dh_jacobian(rng, robot, convention, joints, n, hand):
     mistakes = [Mistake("geometric-vs-space-jacobian", J_s), Mistake("twist-order-swapped", swap_halves(J), "The geometric Jacobian is ordered [v; ω], linear part first."),
                 Mistake("dh-convention-swapped", ref.jacobian_dh(_other_chain(chain), q)), Mistake("sign-flipped", -J)]
     frames = ref.frames_dh(chain, q)
-    steps = [Step(f"Frame {i}", r"{}^0T_{%d} = %s" % (i, tex(F)), F) for i, F in enumerate(frames)]
+    end, words = end_frame(chain)
+    names = [str(i) for i in range(chain.n + 1)] + (["t"] if chain.tool is not None else [])
+    steps = [Step(f"Frame {{{name}}}", r"{}^0T_{%s} = %s" % (name, tex(F)), F) for name, F in zip(names, frames)]
     steps.append(Step(r"Columns: $[z_i \times (o_n - o_i);\ z_i]$ for revolute, $[z_i;\ 0]$ for prismatic joints", r"J = %s" % tex(J), J))
     statement = (f"The {rb.name} has the following {chain.convention} DH table:\n\n{dh_text(chain)}\n\n"
                  f"At {angles_text(q, chain.joints)}, find the geometric Jacobian $J = \\begin{{bmatrix}} J_v \\\\ J_\\omega \\end{{bmatrix}}$ "
-                 f"(rows $[v; \\omega]$: the velocity of the origin of frame {rb.n} and the angular velocity, in base-frame axes).")
+                 f"(rows $[v; \\omega]$: the velocity of the origin of {words} and the angular velocity, in base-frame axes).")
     return Draft(dh_given(rb) | {"q": q}, statement, [part("J", "$J(q)$, 6×n, rows $[v; \\omega]$", Kind.JACOBIAN, J, mistakes)],
                  steps, Figure(rb))
 
@@ -111,10 +114,11 @@ def dh_to_poe(rng, robot, convention, joints, n, hand):
     chain = rb.chain
     S, B, M = ref.dh_to_poe(chain)
     _, _, M_other = ref.dh_to_poe(_other_chain(chain))
+    end, words = end_frame(chain)
     S_mistakes = [Mistake("space-body-swapped", B), Mistake("twist-order-swapped", swap_halves(S)), Mistake("sign-flipped", -S)]
     M_mistakes = [Mistake("dh-convention-swapped", M_other)] + matrix_mistakes(M, transform=True)
     statement = (f"The {rb.name} has the following {chain.convention} DH table:\n\n{dh_text(chain)}\n\n"
-                 f"Describe it by the product of exponentials: (a) the home pose $M = {{}}^0T_{{{rb.n}}}(0)$ and "
+                 f"Describe it by the product of exponentials: (a) the home pose $M = {{}}^0T_{{{end}}}(0)$ of {words} and "
                  f"(b) the space screw axes $S$ ($6\\times{rb.n}$).\n\n{CONVENTION_NOTE}")
     steps = rs.dh_fk_steps(chain, np.zeros(rb.n))
     steps += [s for i in range(rb.n) for s in rs.screw_steps(S[:, i], i + 1)]

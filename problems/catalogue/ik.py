@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
 from ... import reference as ref
@@ -42,45 +40,56 @@ def ik_numerical(rng, robot, frame, n, joints):
         T_shown = np.round(ref.fk_space(S, M, true), 12) + 0.0
     else:
         true = nice_theta(rng, rb, hand)
-        T_shown = np.round(ref.fk_space(S, M, true), 4) + 0.0
+        T_shown = np.round(ref.fk_space(S, M, true), GIVEN_DIGITS) + 0.0  # (4 decimals shifted MR's log by 1e-4)
     T = ref.project_to_se3(T_shown)
     theta0 = np.round(true + rng.uniform(-0.3, 0.3, rb.n), 1) + 0.0
     jacobian = ref.jacobian_body(B, theta0) if frame == "body" else ref.jacobian_space(S, theta0)
     require_conditioned(jacobian, "θ⁰ (Newton–Raphson's start)")
-    solve = ref.ik_body(B, M, T, theta0, 1e-3, 1e-3) if frame == "body" else ref.ik_space(S, M, T, theta0, 1e-3, 1e-3)
+    # The iterations run on T_sd as printed, as IKinBody/IKinSpace on the statement's numbers do: the steps show
+    # the iterates a student gets, and as many of them (issue 26).
+    solve = ref.ik_printed(frame, B if frame == "body" else S, M, T_shown, theta0, 1e-3, 1e-3)
     if not solve.success or solve.iterations < 2:
         raise IllPosed("Newton–Raphson does not converge from θ⁰ in 20 iterations (or needs no work)")
+    ratios = [max(it.error_omega, it.error_v) / 1e-3 for it in solve.history]
+    if any(0.5 < r < 2 for r in ratios):  # another library's log of the same numbers could stop one iterate apart
+        raise IllPosed("an iterate's error is within a factor 2 of the tolerance (the iteration count is fragile)")
     theta1 = solve.history[1].theta
     if np.abs(solve.theta - theta0).max() > MAX_WANDER:  # chaotic: other libraries' rounding leads elsewhere
         raise IllPosed(f"Newton–Raphson wanders more than {MAX_WANDER:g} from θ⁰ before it converges")
     if np.abs(theta1 - theta0).max() > MAX_FIRST_STEP:
         raise IllPosed(f"the first Newton–Raphson step moves a joint by more than {MAX_FIRST_STEP:g}")
     require_conditioned(ref.jacobian_body(B, solve.theta), "the solution")
+    polished = None
     if hand:  # exact data: the key is the solution the method converges to, polished to full precision (same branch)
         exact = ref.ik_body(B, M, T, solve.theta, 1e-13, 1e-13, 50)
         if not exact.success or np.abs(exact.theta - solve.theta).max() > 1e-2:
             raise IllPosed("the converged joint angles do not polish to an exact solution")
-        solve = replace(solve, theta=exact.theta + 0.0)
+        polished = exact.theta + 0.0
     other = ref.ik_space(S, M, T, theta0, 1e-3, 1e-3, 1) if frame == "body" else ref.ik_body(B, M, T, theta0, 1e-3, 1e-3, 1)
     step = theta1 - theta0
     m1 = [Mistake("sign-flipped", (theta0 - step).reshape(-1, 1), "The update is θ¹ = θ⁰ + J†V, with V the twist that moves the tool toward T_sd."),
           Mistake("degrees", np.degrees(theta1).reshape(-1, 1))]
     if np.abs(other.theta - theta1).max() > 1e-2:
         m1.append(Mistake("space-body-swapped", other.theta.reshape(-1, 1)))
-    m_theta = [Mistake("degrees", np.degrees(solve.theta).reshape(-1, 1))] if np.abs(solve.theta).max() > 0.1 else []
-    if (np.abs(theta1 - solve.theta) > 1e-2 + 1e-2 * np.abs(solve.theta)).any():  # outside θ's tolerance
+    key = solve.theta if polished is None else polished
+    m_theta = [Mistake("degrees", np.degrees(key).reshape(-1, 1))] if np.abs(key).max() > 0.1 else []
+    if (np.abs(theta1 - key) > 1e-2 + 1e-2 * np.abs(key)).any():  # outside θ's tolerance
         m_theta.append(Mistake("first-iterate", theta1.reshape(-1, 1)))
     J = "J_b" if frame == "body" else "J_s"
     V = "\\mathcal V_b" if frame == "body" else "\\mathcal V_s"
-    statement = (f"For the robot in the figure:\n\n{robot_text(rb)}\n\n{home_text(rb)}\n\nThe desired pose is $T_{{sd}} = {tex(T_shown)}$. "
+    statement = (f"For the robot in the figure:\n\n{robot_text(rb)}\n\n{home_text(rb)}\n\nThe desired pose is $T_{{sd}} = {tex(T_shown, GIVEN_DIGITS)}$. "
                  f"Newton–Raphson in the {frame} frame (as `IKin{frame.capitalize()}`) starts from $\\theta^0 = {tex(theta0)}$ with "
                  f"$\\epsilon_\\omega = \\epsilon_v = 10^{{-3}}$.\n\n(a) Compute the first iterate $\\theta^1 = \\theta^0 + {J}^\\dagger(\\theta^0)\\,{V}$.\n\n"
                  f"(b) Give the joint angles the method converges to.\n\n{CONVENTION_NOTE}")
     parts = [part("theta1", "(a) $\\theta^1$", Kind.VECTOR, theta1, m1, tolerance=Tolerance("relabs", 1e-2, 1e-2),
                   periodic=tuple(rb.revolute())),
-             part("theta", "(b) the converged $\\theta$", Kind.JOINT_ANGLES, solve.theta, m_theta, check=ik_check(rb, T))]
+             part("theta", "(b) the converged $\\theta$", Kind.JOINT_ANGLES, key, m_theta, check=ik_check(rb, T))]
     given = robot_given(rb, screws=("S", "B")) | {"T_sd": T_shown, "theta0": theta0, "eomg": 1e-3, "ev": 1e-3}
-    return Draft(given, statement, parts, rs.ik_steps(solve), Figure(rb))
+    steps = rs.ik_steps(solve)
+    if polished is not None:  # the last iterate is within tolerance of the exact root; say which one is graded
+        steps.append(Step("Polished: Newton–Raphson continued to full precision (the exact root; what is graded)",
+                          r"\theta^{*} = %s" % tex(polished, 6), polished))
+    return Draft(given, statement, parts, steps, Figure(rb))
 
 
 def _count_and_set(sols, n, check, count_prompt="How many solutions are there?"):

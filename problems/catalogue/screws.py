@@ -11,7 +11,7 @@ from ..model import Kind, Mistake, Step, column, part
 from ..options import HAND
 from ..registry import Draft, IllPosed, Option, register
 from ..robots import AXES, AXIS_ALIGNED_ROTATIONS, nice_axis, nice_rotation, transform
-from ..text import CONVENTION_NOTE, num, radians, tex
+from ..text import CONVENTION_NOTE, GIVEN_DIGITS, num, radians, tex
 
 
 def _axis(rng, hand):
@@ -132,8 +132,11 @@ def matrix_log(rng, case, hand):
         else:
             theta = float(rng.choice([np.pi / 6, np.pi / 4, np.pi / 3, np.pi / 2, 2 * np.pi / 3]) if hand
                           else np.round(rng.uniform(0.3, 2.6), 2))
+    # Near π the angle is acos((tr R − 1)/2), whose slope there is 1/sin θ: a rotation rounded to 4 decimals moves
+    # the log a student (or MR's MatrixLog6) takes of the printed T by up to 2e-2. Six decimals keep it under 1e-4.
+    digits = GIVEN_DIGITS if case == "near-pi" and not hand else 4
     if S is not None:
-        T_shown = np.round(ref.exp_twist(S, theta), 4) + 0.0
+        T_shown = np.round(ref.exp_twist(S, theta), digits) + 0.0
     # The key is the log of what is displayed: for rounded data, T with its rotation
     # projected onto SO(3) (the nearest rotation, by SVD).
     T = ref.project_to_se3(T_shown)
@@ -141,7 +144,7 @@ def matrix_log(rng, case, hand):
     if case != "translation" and theta_key > np.pi - 0.02 or abs(theta_key) < 1e-9:
         raise IllPosed("θ too close to π: the axis sign is ambiguous")
     statement = (f"Find the unit screw axis $S$ and the distance $\\theta$ with $e^{{[S]\\theta}} = T$ for\n\n"
-                 f"$$T = {tex(T_shown)}$$\n\nTake $\\|\\omega\\| = 1$ and $\\theta \\in [0, \\pi]$ when $T$ rotates, "
+                 f"$$T = {tex(T_shown, digits)}$$\n\nTake $\\|\\omega\\| = 1$ and $\\theta \\in [0, \\pi]$ when $T$ rotates, "
                  f"or $\\omega = 0$, $\\|v\\| = 1$ for a pure translation.\n\n{CONVENTION_NOTE}")
     parts = [part("S", "The unit screw axis $S$", Kind.SCREW, S_key, twist_mistakes(S_key)),
              part("theta", "The distance $\\theta$", Kind.SCALAR, [[theta_key]],

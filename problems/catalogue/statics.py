@@ -7,7 +7,7 @@ import numpy as np
 from ... import reference as ref
 from .. import steps as rs
 from ..model import Figure, Kind, Mistake, Step, part
-from ..options import dh_given, robot_given
+from ..options import dh_given, require_independent_axes, robot_given
 from ..registry import Draft, IllPosed, Option, register
 from ..robots import hand_robot, nice_degrees, nice_link_lengths, nice_theta, robot_from_dh
 from ..text import CONVENTION_NOTE, angles_text, dh_text, home_text, num, robot_text, tex
@@ -55,6 +55,7 @@ def static_torques(rng, robot):
         figure = Figure(rb, tuple(q), tuple(F_tip[:3]), "tip")
     else:
         rb = hand_robot(rng, None, 3)
+        require_independent_axes(rb)
         q = nice_theta(rng, rb)
         S, B = rb.screws_space(), rb.screws_body()
         J_s, J_b = ref.jacobian_space(S, q), ref.jacobian_body(B, q)
