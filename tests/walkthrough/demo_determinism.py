@@ -1,6 +1,7 @@
-"""`kinegrade demo`: the layout it promises, byte-identical across runs.
+"""`kinegrade demo`: the layout it promises, byte-identical across runs (two demos at once, in two processes).
 
-(Its own file, collected early: two demos at once are the suite's longest test, best started first.)
+Not collected by the suite (about a minute of both cores, half the suite's budget): `.ci/run` runs it beside the
+README walk-through, which runs the demo again, from a fresh install.
 """
 
 import json
