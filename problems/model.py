@@ -308,13 +308,17 @@ class Part:
 class Figure:
     """What to draw: a :class:`~kinegrade.problems.robots.Robot` at joint values ``q`` (home when None).
 
-    ``force`` is a tip force to draw, [fx, fy, fz] in the frame named by ``force_frame``.
+    ``force`` is a tip force to draw, [fx, fy, fz] in the frame named by ``force_frame``. With
+    ``coordinates=False`` the legend names joints and frames but prints no axis, point or position: for
+    types where the geometry is asked (the screws and home pose of ``dh-to-poe``, a workspace radius) or
+    where the forward kinematics at the drawn configuration is a step (``joint-rates``, ...).
     """
 
     robot: Robot
     q: tuple | None = None
     force: tuple | None = None
     force_frame: str = ""
+    coordinates: bool = True
 
     def __post_init__(self):
         if not isinstance(self.robot, Robot):
@@ -322,12 +326,14 @@ class Figure:
 
     def to_dict(self) -> dict:
         return {"robot": plain(self.robot.to_dict()), "q": None if self.q is None else plain(list(self.q)),
-                "force": None if self.force is None else plain(list(self.force)), "force_frame": self.force_frame}
+                "force": None if self.force is None else plain(list(self.force)), "force_frame": self.force_frame,
+                "coordinates": self.coordinates}
 
     @classmethod
     def from_dict(cls, d: dict) -> "Figure":
         return cls(Robot.from_dict(d["robot"]), None if d.get("q") is None else tuple(d["q"]),
-                   None if d.get("force") is None else tuple(d["force"]), d.get("force_frame", ""))
+                   None if d.get("force") is None else tuple(d["force"]), d.get("force_frame", ""),
+                   bool(d.get("coordinates", True)))
 
 
 # --- building parts ------------------------------------------------------------------------

@@ -124,4 +124,4 @@ def dh_to_poe(rng, robot, convention, joints, n, hand):
     steps += [s for i in range(rb.n) for s in rs.screw_steps(S[:, i], i + 1)]
     return Draft(dh_given(rb), statement,
                  [part("M", "(a) $M$", Kind.TRANSFORM, M, M_mistakes), part("S", "(b) $S$", Kind.MATRIX, S, S_mistakes)], steps,
-                 Figure(rb))
+                 Figure(rb, coordinates=False))

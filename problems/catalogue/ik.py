@@ -268,4 +268,4 @@ def workspace_planar(rng, robot):
                       r"and $r - l_3 \ge |l_1 - l_2|$",
                       r"d_{max} = l_1 + l_2 - l_3 = %s,\ d_{min} = |l_1 - l_2| + l_3 = %s" % (num(d_max), num(d_min)), np.array([d_max, d_min]))]
     given = {"link_lengths": list(l) if robot == "planar-2r" else [l1, l2, l3]} | ({"r": r} if robot == "planar-2r" else {})
-    return Draft(given, statement, parts, steps, Figure(rb))
+    return Draft(given, statement, parts, steps, Figure(rb, coordinates=False))

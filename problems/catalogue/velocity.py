@@ -44,7 +44,7 @@ def joint_rates(rng, case):
     steps = [Step("Geometric Jacobian", r"J = %s" % tex(J)), Step("Rows of the controlled directions", r"J' = %s" % tex(A)),
              Step("Joint rates", r"\dot\theta = %s v = %s" % (how, tex(theta_dot)))]
     return Draft(dh_given(rb) | {"theta": q, "V": V, "rows": rows}, statement,
-                 [part("theta_dot", "$\\dot\\theta$ (rad/s)", Kind.VECTOR, theta_dot, mistakes)], steps, Figure(rb, tuple(q)))
+                 [part("theta_dot", "$\\dot\\theta$ (rad/s)", Kind.VECTOR, theta_dot, mistakes)], steps, Figure(rb, tuple(q), coordinates=False))
 
 
 @register("max-tip-speed", "Fastest tip speed under joint-rate limits", "velocity kinematics",
@@ -73,7 +73,7 @@ def max_tip_speed(rng, mode):
     else:
         steps.append(Step("Linear program: max s with J θ̇ = s d, |θ̇_i| ≤ limit", r"v_{max} = %s" % num(v)))
     return Draft({"link_lengths": list(l), "theta": q, "limit": limit, "direction": direction}, statement,
-                 [part("v_max", "$v_{max}$", Kind.SCALAR, [[v]])], steps, Figure(rb, tuple(q)))
+                 [part("v_max", "$v_{max}$", Kind.SCALAR, [[v]])], steps, Figure(rb, tuple(q), coordinates=False))
 
 
 REASONS_2R = ("not singular", "the arm is fully stretched (θ2 = 0)", "the arm is folded back on itself (θ2 = 180°)")
@@ -172,4 +172,4 @@ def manipulability(rng, robot):
     return Draft({"link_lengths": list(l), "theta": q}, statement,
                  [part("w", "(a) $w$", Kind.SCALAR, [[E.measure]]),
                   part("axes", "(b) semi-axis lengths, longest first", Kind.VECTOR, axes, [Mistake("order-reversed", axes[::-1])])],
-                 steps, Figure(rb, tuple(q)))
+                 steps, Figure(rb, tuple(q), coordinates=False))

@@ -204,10 +204,19 @@ def scene(figure: Figure) -> Scene:
     pts = np.array(points + locs)
     span = max(1.0, float(np.ptp(pts, axis=0).max()))
     L = 0.22 * span
-    key = []
+    key, coords = [], figure.coordinates
     for i, (k, loc, a) in enumerate(zip(kinds, locs, axes)):
-        key.append(f"J{i + 1}: revolute, axis {_fmt(a)} through {_fmt(loc)}" if k == "R" else f"J{i + 1}: prismatic, along {_fmt(a)}")
+        if not coords:  # the type asks for (or steps through) the geometry: joints named, nothing measured
+            key.append(f"J{i + 1}: {'revolute' if k == 'R' else 'prismatic'}")
+        elif k == "R":
+            key.append(f"J{i + 1}: revolute, axis {_fmt(a)} through {_fmt(loc)}")
+        else:
+            key.append(f"J{i + 1}: prismatic, along {_fmt(a)}")
     where = "home" if figure.q is None else "at the given joint values"
+
+    def at(p):
+        return f" at {_fmt(p)}" if coords else ""
+
     dh = robot.chain is not None
     n = len(kinds)
     if dh:  # the DH frames 0..n, as the table defines them (x and z; the last one is the tool frame)
@@ -215,11 +224,11 @@ def scene(figure: Figure) -> Scene:
         frames = [(str(i), F[:3, 3], F[:3, :3]) for i, F in enumerate(dh_frames[:n + 1])]
         if len(dh_frames) > n + 1:
             frames.append(("t", T[:3, 3], T[:3, :3]))
-            key.append(f"tool frame {{t}} at {_fmt(T[:3, 3])} ({where})")
+            key.append(f"tool frame {{t}}{at(T[:3, 3])} ({where})")
         else:
-            key.append(f"frame {n} at {_fmt(T[:3, 3])} ({where})")
+            key.append(f"frame {n}{at(T[:3, 3])} ({where})")
     else:
-        key.append(f"{{b}} at {_fmt(T[:3, 3])} ({where})")
+        key.append(f"{{b}}{at(T[:3, 3])} ({where})")
         frames = [("s", np.zeros(3), np.eye(3)), ("b", T[:3, 3], T[:3, :3])]
     force = None
     if figure.force is not None:

@@ -1,0 +1,63 @@
+"""What a figure prints gives nothing away (issue 27): for types where the geometry is asked or the forward
+kinematics at the drawn pose is a step, the legend prints no coordinate; the one-step routes a student would take
+from a full legend (axes and points → S, a printed home position → M's p or a radius, positions at θ → the FK
+step) are written out, and shown to reach the key from the old legend, so the test can fail."""
+
+import re
+
+import numpy as np
+import pytest
+
+from kinegrade import problems
+from kinegrade import reference as ref
+from kinegrade.problems.figures.scene import scene
+from kinegrade.problems.model import Figure
+
+SCHEMATIC = ("dh-to-poe", "workspace-planar", "joint-rates", "max-tip-speed", "manipulability")
+NUMBERS = re.compile(r"\((-?[\d.e+-]+(?:, -?[\d.e+-]+)*)\)")
+
+
+def printed(figure) -> list:
+    """Every coordinate tuple the figure's title, labels and legend print."""
+    sc = scene(figure)
+    text = " ".join([sc.title, *sc.key, *(label.text for label in sc.labels)])
+    return [tuple(float(x) for x in m.split(", ")) for m in NUMBERS.findall(text)]
+
+
+def _full(figure):
+    return Figure(figure.robot, figure.q, figure.force, figure.force_frame, coordinates=True)
+
+
+def routes(inst, tuples) -> bool:
+    """Whether a one-step route from printed tuples reaches an answer of ``inst``."""
+    pts = [np.array(t) for t in tuples if len(t) == 3]
+    answers = [p.answer for p in inst.parts]
+    if inst.type == "dh-to-poe":  # the joints' axes and points give S; a printed home position gives M's p
+        axes_points = list(zip(pts[0::2], pts[1::2]))
+        if len(axes_points) >= inst.part("S").answer.shape[1]:
+            S = np.column_stack([ref.revolute_screw(a, q) for a, q in axes_points[:inst.part("S").answer.shape[1]]])
+            if np.allclose(S, inst.part("S").answer, atol=1e-3):
+                return True
+        return any(np.allclose(p, inst.part("M").answer[:3, 3], atol=1e-3) for p in pts)
+    if inst.type == "workspace-planar":  # a printed home position of the tip is the outer radius
+        return any(np.isclose(np.linalg.norm(p), a, atol=1e-3) for p in pts for a in np.ravel(answers[0]))
+    return bool(pts)  # the positions at the drawn θ are the forward-kinematics step itself
+
+
+@pytest.mark.parametrize("type_id", SCHEMATIC)
+def test_schematic_figures_print_no_coordinate_and_the_old_legend_gave_the_answer_away(type_id):
+    reached = 0
+    for seed in range(12):
+        inst = problems.generate(type_id, seed)
+        fig = inst.student_view().figure
+        assert fig is not None and not fig.coordinates
+        assert printed(fig) == [], printed(fig)
+        legend = re.sub(r"J\d+|frame \d+|\{\w+\}", "", " ".join(scene(fig).key))
+        assert not re.search(r"\d", legend), scene(fig).key  # joints and frames named, nothing measured
+        reached += routes(inst, printed(_full(fig)))
+    assert reached > 0, f"{type_id}: the routes never reached the key from a full legend (the test could not fail)"
+
+
+def test_other_types_keep_their_coordinates():
+    inst = problems.generate("poe-fk", 1)
+    assert inst.student_view().figure.coordinates and printed(inst.student_view().figure)
