@@ -319,6 +319,7 @@ class Figure:
     force: tuple | None = None
     force_frame: str = ""
     coordinates: bool = True
+    tool_name: str = "t"  # the name the statement gives a DH chain's tool frame ({3} in Craig's planar examples)
 
     def __post_init__(self):
         if not isinstance(self.robot, Robot):
@@ -327,13 +328,13 @@ class Figure:
     def to_dict(self) -> dict:
         return {"robot": plain(self.robot.to_dict()), "q": None if self.q is None else plain(list(self.q)),
                 "force": None if self.force is None else plain(list(self.force)), "force_frame": self.force_frame,
-                "coordinates": self.coordinates}
+                "coordinates": self.coordinates, "tool_name": self.tool_name}
 
     @classmethod
     def from_dict(cls, d: dict) -> "Figure":
         return cls(Robot.from_dict(d["robot"]), None if d.get("q") is None else tuple(d["q"]),
                    None if d.get("force") is None else tuple(d["force"]), d.get("force_frame", ""),
-                   bool(d.get("coordinates", True)))
+                   bool(d.get("coordinates", True)), str(d.get("tool_name", "t")))
 
 
 # --- building parts ------------------------------------------------------------------------

@@ -241,8 +241,9 @@ def angles_text(q, joints=None, symbol="\\theta") -> str:
     return "$" + ",\\ ".join(items) + "$"
 
 
-def dh_text(chain) -> str:
-    """A DH table as a Markdown table, angles in degrees, the joint variables marked."""
+def dh_text(chain, tool_name: str = "t") -> str:
+    """A DH table as a Markdown table, angles in degrees, the joint variables marked (a tool frame, if any, is
+    ``{tool_name}``)."""
     if chain.convention == "standard":
         head = "| $i$ | $a_i$ | $\\alpha_i$ | $d_i$ | $\\theta_i$ |"
         name = "standard (Denavit–Hartenberg, ${}^{i-1}T_i = R_z(\\theta_i) T_z(d_i) T_x(a_i) R_x(\\alpha_i)$)"
@@ -259,8 +260,8 @@ def dh_text(chain) -> str:
     text = f"DH table, {name} convention:\n\n" + "\n".join(rows)
     if chain.tool is not None:
         n = len(chain.joints)
-        text += (f"\n\nThe tool frame $\\{{t\\}}$ is fixed to frame {n} by "
-                 f"$${{}}^{{{n}}}T_{{t}} = {tex(chain.tool, GIVEN_DIGITS)}$$")
+        text += (f"\n\nThe tool frame $\\{{{tool_name}\\}}$ is fixed to frame {n} by "
+                 f"$${{}}^{{{n}}}T_{{{tool_name}}} = {tex(chain.tool, GIVEN_DIGITS)}$$")
     return text
 
 

@@ -61,3 +61,19 @@ def test_schematic_figures_print_no_coordinate_and_the_old_legend_gave_the_answe
 def test_other_types_keep_their_coordinates():
     inst = problems.generate("poe-fk", 1)
     assert inst.student_view().figure.coordinates and printed(inst.student_view().figure)
+
+
+def test_the_feedback_page_shows_a_workbook_figure_as_its_image_never_as_markdown_source():
+    import nbformat
+
+    from kinegrade.notebooks.feedback import feedback
+    from kinegrade.notebooks.results import Status, StudentResult
+    from kinegrade.render.sheet import problem_sheet
+    from kinegrade.render.workbook import workbook
+
+    view = problems.generate("poe-fk", 1).student_view()
+    png = "iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mNk+M9QDwADhgGAWjR9awAAAABJRU5ErkJggg=="
+    nb = nbformat.from_dict(workbook([problem_sheet(view, 1, "FK")], intro="# FK", figure_png=lambda figure: png))
+    assert "![figure](attachment:figure.png)" in "".join(c["source"] for c in nb.cells if c["cell_type"] == "markdown")
+    page, _ = feedback(nb, StudentResult("x", Status.OK, max=1.0), "t")
+    assert "attachment:figure.png" not in page and f"base64,{png}" in page

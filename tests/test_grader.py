@@ -306,7 +306,7 @@ def test_choice_parts_accept_the_number_printed_beside_the_choice():
     assert grade(part, "0").format_error is not None and "1, 2, 3" in grade(part, "0").feedback
     assert grade(part, "7").format_error is not None
     yes_no = _inst("singularities", 1).part("singular")
-    assert [c.number for c in yes_no.choices] == [0, 1] and grade(yes_no, str(int(yes_no.answer[0, 0]))).score == 1
+    assert [c.number for c in yes_no.choices] == [1, 2] and grade(yes_no, str(int(yes_no.answer[0, 0]))).score == 1  # from 1, every list
 
 
 def test_configurable_credit_per_mistake():

@@ -28,13 +28,14 @@ def demo_course(tmp_path_factory):
     return out
 
 
-def test_demo_course_passes_the_tester_on_20_variants_of_every_type(demo_course):
-    results = check_course(demo_course, variants=20, jobs=2)
+def test_demo_course_passes_the_tester_on_10_variants_of_every_type(demo_course):
+    """(``kinegrade pl-test`` runs 20 by default; the stress test draws hundreds of each type.)"""
+    results = check_course(demo_course, variants=10, jobs=2)
     print(format_table(results))
     questions = [r for r in results if not r.qid.startswith("courseInstances/")]
     assert len(questions) == len(problems.types()) and len(results) == len(questions) + 2  # + course instance, assessment
     assert all(r.ok for r in results), [(r.qid, r.failures[:1]) for r in results if not r.ok]
-    assert all(r.variants == 20 and r.checks >= 20 * 8 for r in questions)
+    assert all(r.variants == 10 and r.checks >= 10 * 8 for r in questions)
 
 
 def test_export_layout_and_info_json(demo_course):

@@ -317,7 +317,8 @@ def check_singularities(i, p):
         J = J[:2]
         assert abs(ans(i, "det")[0, 0] - np.linalg.det(J)) < 1e-6
     smin = np.linalg.svd(J, compute_uv=False)[-1]
-    assert (ans(i, "singular")[0, 0] == 1) == (smin < 1e-5)
+    yes = next(c.number for c in i.part("singular").choices if c.text == "yes")
+    assert (ans(i, "singular")[0, 0] == yes) == (smin < 1e-5)
     why = i.part("why")
     assert (why.answer[0, 0] == why.choices[0].number) == (smin >= 1e-5)  # "not singular" is the first reason
 

@@ -122,6 +122,10 @@ def _markdown(source: str) -> Markup:
     return Markup("\n".join(out))
 
 
+#: Markdown's reference to a cell attachment (``![figure](attachment:figure.png)``).
+_ATTACHMENT_REF = re.compile(r"!\[[^\]\n]{0,200}\]\(attachment:[^)\s]{0,200}\)")
+
+
 def _attachments(cell) -> list:
     att = cell.get("attachments") if isinstance(cell.get("attachments"), dict) else {}
     out = []
@@ -140,8 +144,8 @@ def notebook_cells(nb, result) -> list:
         variable = meta.get("variable") if isinstance(meta, dict) else None
         part = result.parts.get(variable) if isinstance(variable, str) else None
         source = _text(cell.get("source"), None)
-        if cell.get("cell_type") == "markdown":
-            c = {"kind": "markdown", "html": _markdown(source), "outputs": _attachments(cell)}
+        if cell.get("cell_type") == "markdown":  # an attachment is shown as its image, below, never as Markdown source
+            c = {"kind": "markdown", "html": _markdown(_ATTACHMENT_REF.sub("", source)), "outputs": _attachments(cell)}
         elif cell.get("cell_type") == "code":
             c = {"kind": "code", "source": clean_text(source, MAX_SOURCE),
                  "outputs": [_output(o) for o in (cell.get("outputs") or [])[:100]]}

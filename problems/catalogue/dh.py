@@ -103,7 +103,7 @@ def dh_jacobian(rng, robot, convention, joints, n, hand):
     statement = (f"The {rb.name} has the following {chain.convention} DH table:\n\n{dh_text(chain)}\n\n"
                  f"At {angles_text(q, chain.joints)}, find the geometric Jacobian $J = \\begin{{bmatrix}} J_v \\\\ J_\\omega \\end{{bmatrix}}$ "
                  f"(rows $[v; \\omega]$: the velocity of the origin of {words} and the angular velocity, in base-frame axes).")
-    return Draft(dh_given(rb) | {"q": q}, statement, [part("J", "$J(q)$, 6×n, rows $[v; \\omega]$", Kind.JACOBIAN, J, mistakes)],
+    return Draft(dh_given(rb) | {"q": q}, statement, [part("J", f"$J(q)$, 6×{rb.n}, rows $[v; \\omega]$", Kind.JACOBIAN, J, mistakes)],
                  steps, Figure(rb))
 
 

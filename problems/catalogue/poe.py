@@ -48,8 +48,8 @@ def poe_screws(rng, robot, joints, n):
                  f"(a) Write the space screw axes $S$ (a $6\\times {rb.n}$ matrix, one column per joint).\n\n"
                  f"(b) Write the body screw axes $\\mathcal B$ (expressed in {{b}} at home).\n\n{CONVENTION_NOTE}")
     parts = [
-        part("S", "(a) $S$, 6×n", Kind.MATRIX, S, [Mistake("space-body-swapped", B), Mistake("twist-order-swapped", swap_halves(S)), v_sign_mistake(S)]),
-        part("B", "(b) $\\mathcal B$, 6×n", Kind.MATRIX, B, [Mistake("space-body-swapped", S), Mistake("twist-order-swapped", swap_halves(B)), v_sign_mistake(B)]),
+        part("S", f"(a) $S$, 6×{rb.n}", Kind.MATRIX, S, [Mistake("space-body-swapped", B), Mistake("twist-order-swapped", swap_halves(S)), v_sign_mistake(S)]),
+        part("B", f"(b) $\\mathcal B$, 6×{rb.n}", Kind.MATRIX, B, [Mistake("space-body-swapped", S), Mistake("twist-order-swapped", swap_halves(B)), v_sign_mistake(B)]),
     ]
     steps = [s for i in range(rb.n) for s in rs.screw_steps(S[:, i], i + 1, point=rb.joints[i].point)]
     steps.append(Step("Body screws", r"\mathcal B = [\mathrm{Ad}_{M^{-1}}] S = %s" % tex(B)))

@@ -49,10 +49,11 @@ def static_torques(rng, robot):
         statement = (f"A planar 2R arm (Craig's two-link example) has $l_1 = {num(l[0])}$, $l_2 = {num(l[1])}$ and is at "
                      f"{angles_text(q)}. Its tip exerts the force "
                      f"${{}}^3F = {tex(f)}$ (in the tip frame {{3}}, whose $x$ axis points along link 2). Find the joint torques $\\tau$ that hold it.")
-        steps = [Step(f"Link {i + 1}: force and moment in frame {i + 1}", r"{}^{%d}f = %s,\ {}^{%d}n = %s" % (i + 1, tex(r.f[i]), i + 1, tex(r.n[i]))) for i in range(2)]
+        steps = [Step(f"Link {i + 1}: force and moment in frame {i + 1}", r"{}^{%d}f = %s,\ {}^{%d}n = %s" % (i + 1, tex(r.f[i]), i + 1, tex(r.n[i])))
+                 for i in reversed(range(2))]  # in the order the method runs: from the tip inward
         steps.append(Step("Torques about each joint axis", r"\tau = {}^3J^T\,{}^3F = %s" % tex(tau)))
         given = {"link_lengths": list(l), "theta": q, "F_tip": f}
-        figure = Figure(rb, tuple(q), tuple(F_tip[:3]), "tip")
+        figure = Figure(rb, tuple(q), tuple(F_tip[:3]), "tip", tool_name="3")  # the statement's tip frame {3}
     else:
         rb = hand_robot(rng, None, 3)
         require_independent_axes(rb)
@@ -90,8 +91,8 @@ def velocity_propagation(rng, robot):
     if np.abs(v_tip).max() < 1e-6:
         raise IllPosed("tip at rest")
     t = k + 1
-    statement = (f"A planar {k}R arm has the modified (Craig) DH table\n\n{dh_text(rb.chain)}\n\n"
-                 f"and a tip frame {{{t}}} at distance $l_{k} = {num(l[-1])}$ along $x_{k}$. At "
+    statement = (f"A planar {k}R arm has the modified (Craig) DH table\n\n{dh_text(rb.chain, str(t))}\n\n"
+                 f"(the tip frame {{{t}}}, at distance $l_{k} = {num(l[-1])}$ along $x_{k}$). At "
                  + angles_text(q)
                  + f" the joints move at $\\dot\\theta = {tex(qd)}$ rad/s. Propagating velocities link by link, find the velocity of the "
                  f"tip (a) in the tip frame, ${{}}^{t}v_{t}$, and (b) in the base frame, ${{}}^0v_{t}$.")
@@ -100,4 +101,4 @@ def velocity_propagation(rng, robot):
     steps.append(Step("In the base frame", r"{}^0v_{%d} = {}^0_{%d}R\,{}^{%d}v_{%d} = %s" % (t, t, t, t, tex(v_base))))
     parts = [part("v_tip", f"(a) ${{}}^{t}v_{t}$", Kind.VECTOR, v_tip, [Mistake("space-body-swapped", v_base.reshape(-1, 1), "This is the tip velocity in the base frame; (a) asks for it in the tip frame.")]),
              part("v_base", f"(b) ${{}}^0v_{t}$", Kind.VECTOR, v_base, [Mistake("space-body-swapped", v_tip.reshape(-1, 1), "This is the tip velocity in the tip frame; (b) asks for it in the base frame.")])]
-    return Draft(dh_given(rb) | {"theta": q, "theta_dot": qd}, statement, parts, steps, Figure(rb, tuple(q)))
+    return Draft(dh_given(rb) | {"theta": q, "theta_dot": qd}, statement, parts, steps, Figure(rb, tuple(q), tool_name=str(t)))

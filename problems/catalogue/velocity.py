@@ -138,7 +138,8 @@ def singularities(rng, robot):
         given = dh_given(rb) | {"q": q}
     choices = numbered(*reasons)
     statement = f"{what} Is the configuration singular? If it is, say why."
-    singular_part = part("singular", "Is it singular?", Kind.CHOICE, [[1.0 if which else 0.0]], choices=numbered("no", "yes", start=0))
+    answer = numbered("no", "yes")  # numbered from 1, as every list in every output
+    singular_part = part("singular", "Is it singular?", Kind.CHOICE, [[float(answer[1 if which else 0].number)]], choices=answer)
     why = part("why", "The reason", Kind.CHOICE, [[float(choices[which].number)]], choices=choices)
     steps = [Step("Jacobian at this configuration", r"J = %s" % tex(J_show)),
              Step("Singular values", r"\sigma = %s" % tex(np.linalg.svd(J_show, compute_uv=False))),

@@ -223,8 +223,8 @@ def scene(figure: Figure) -> Scene:
         dh_frames = ref.frames_dh(robot.chain, np.zeros(n) if figure.q is None else figure.q)
         frames = [(str(i), F[:3, 3], F[:3, :3]) for i, F in enumerate(dh_frames[:n + 1])]
         if len(dh_frames) > n + 1:
-            frames.append(("t", T[:3, 3], T[:3, :3]))
-            key.append(f"tool frame {{t}}{at(T[:3, 3])} ({where})")
+            frames.append((figure.tool_name, T[:3, 3], T[:3, :3]))
+            key.append(f"tool frame {{{figure.tool_name}}}{at(T[:3, 3])} ({where})")
         else:
             key.append(f"frame {n}{at(T[:3, 3])} ({where})")
     else:
