@@ -266,3 +266,25 @@ def test_progress_bars_go_to_standard_error_only_when_asked(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "exam [" in err and "2/2" in err and "key [" in err and "1/1" in err
     assert (tmp_path / "quiet" / "version-1" / "exam.tex").read_text() == (tmp_path / "bar" / "version-1" / "exam.tex").read_text()
+
+
+def test_a_document_states_the_conventions_once_not_under_every_problem(tmp_path):
+    """The cover (or header) states them; each statement used to repeat "Twists and screws are written [ω; v]..."."""
+    from kinegrade.documents.keys import key_html, key_latex, key_markdown
+    from kinegrade.documents.problemset import write_problem_set
+    from kinegrade.problems.spec import instances_for
+    from kinegrade.problems.text import CONVENTION_NOTE
+    from kinegrade.render.sheet import CONVENTIONS
+
+    spec = load_spec(example_spec_path("demo"))
+    instances = instances_for(spec, "sample-student")
+    carrying = [i.type for i in instances if CONVENTION_NOTE in i.statement]
+    assert len(carrying) > 5  # the problems themselves still carry it (a PL question or a Moodle item stands alone)
+    md = key_markdown(spec, "sample-student", instances)
+    assert CONVENTION_NOTE not in md and md.count("angular part first") == 1
+    html = key_html(spec, "sample-student", instances)
+    assert html.count("angular part first") == 1
+    problem_set = write_problem_set(instances, tmp_path / "ps").read_text()
+    assert CONVENTION_NOTE not in problem_set and problem_set.count("angular part first") == 1
+    latex = key_latex(spec, "sample-student", instances)  # the exam's layout: the cover says it
+    assert latex.count("angular part first") == 1 and "angular part first" in CONVENTIONS

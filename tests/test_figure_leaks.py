@@ -77,3 +77,15 @@ def test_the_feedback_page_shows_a_workbook_figure_as_its_image_never_as_markdow
     assert "![figure](attachment:figure.png)" in "".join(c["source"] for c in nb.cells if c["cell_type"] == "markdown")
     page, _ = feedback(nb, StudentResult("x", Status.OK, max=1.0), "t")
     assert "attachment:figure.png" not in page and f"base64,{png}" in page
+
+
+def test_the_puma_statement_writes_theta3_the_same_way_whichever_reason_is_asked():
+    """It printed θ3 as atan2(−d4, a3) only when the elbow singularity was the answer."""
+    forms = {}
+    for seed in range(40):
+        inst = problems.generate("singularities", seed, robot="puma-560")
+        reason = int(inst.part("why").answer[0, 0])
+        assert r"where $\theta_e = \operatorname{atan2}(-d_4, a_3)$" in inst.statement
+        assert re.search(r"\\theta_3 = \\theta_e( [+-] \d+\^\\circ)?,", inst.statement)
+        forms.setdefault(reason, set()).add("atan2" in inst.statement)
+    assert len(forms) == 3 and all(f == {True} for f in forms.values())

@@ -556,11 +556,12 @@ def _exact_number(v) -> bool:
 
 
 def _exact_expression(inst, name, v) -> bool:
-    """Values a statement writes as an exact expression: the PUMA's elbow angle atan2(−d4, a3) (+ π)."""
+    """Values a statement writes as an exact expression: the PUMA's θ3 = θ_e + 15°·m, θ_e = atan2(−d4, a3)."""
     if inst.type == "singularities" and name == "q" and "dh" in inst.given:
         dh = np.array(inst.given["dh"])
         elbow = np.arctan2(-dh[3, 2], dh[3, 0])
-        return abs(np.sin(v - elbow)) < 1e-12 and ("atan2" in inst.statement)
+        m = (v - elbow) * 12 / np.pi
+        return abs(m - round(m)) < 1e-9 and "\\theta_e = \\operatorname{atan2}(-d_4, a_3)" in inst.statement
     return False
 
 

@@ -89,14 +89,14 @@ def exam_problem(view: StudentView, number: int, title: str, figure: dict | None
     """
     if not isinstance(view, StudentView):
         raise TypeError("exam_problem takes a StudentView: the exam is built from the student view only")
-    sheet = problem_sheet(view, number, title, policy)
+    sheet = problem_sheet(view, number, title, policy, conventions_stated=True)
     return _problem(sheet, figure, [_part(sheet, p, answer_box(p.slot, sheet.label(p)), working_space(p.slot, space))
                                     for p in sheet.parts])
 
 
 def key_problem(kv: KeyView, number: int, title: str, figure: dict | None, policy=None) -> dict:
     """One key problem's data: the statement, each part's answer, and the worked steps."""
-    sheet = problem_sheet(kv, number, title, policy)
+    sheet = problem_sheet(kv, number, title, policy, conventions_stated=True)
     parts = [_part(sheet, p, fit(f"{p.symbol} = {answer_latex(p.answer)}")) for p in sheet.parts]
     return _problem(sheet, figure, parts, steps_latex(sheet.steps))
 

@@ -34,7 +34,7 @@ def handout_markdown(spec: Spec, student: str, views, figures: dict) -> str:
         raise TypeError("handout_markdown takes StudentViews: a handout is built from the student view only")
     problems = []
     for k, (view, p) in enumerate(zip(views, spec.problems), 1):
-        sheet = problem_sheet(view, k, p.title)
+        sheet = problem_sheet(view, k, p.title, conventions_stated=True)
         parts = [{"prompt": inline_markdown(s.prompt), "points": s.points, "shape": s.shape_words, "choices": s.choices}
                  for s in sheet.parts]
         problems.append({"number": k, "title": sheet.title, "points": sheet.points, "statement": markdown_text(sheet.statement),

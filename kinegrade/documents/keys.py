@@ -18,6 +18,7 @@ from ..render.figures.svg import render_svg
 from ..problems.spec import Spec, instances_for
 from ..render.answers import answer_latex
 from ..render.html import inline_html, markdown_html, mathml, steps_html
+from ..render.markdown import inline_markdown
 from ..render.sheet import CONVENTIONS, problem_sheet
 from ..templating import render
 from .exam import document_latex, key_problem
@@ -35,7 +36,7 @@ def key_html(spec: Spec, student: str, instances) -> str:
     """One student's key as a standalone HTML page (math as MathML)."""
     problems = []
     for k, (inst, p) in enumerate(zip(instances, spec.problems), 1):
-        sheet = problem_sheet(inst.key_view(), k, p.title, p.grading)
+        sheet = problem_sheet(inst.key_view(), k, p.title, p.grading, conventions_stated=True)
         parts = [{"label": Markup(mathml(part.symbol)), "points": part.points, "prompt": Markup(inline_html(part.prompt, mathml)),
                   "choices": part.choices, "answer": Markup(mathml(f"{part.symbol} = {answer_latex(part.answer)}")),
                   "graded": f"graded {part.graded}" if part.graded else ""}
@@ -49,8 +50,9 @@ def key_html(spec: Spec, student: str, instances) -> str:
 
 
 def key_markdown(spec: Spec, student: str, instances) -> str:
-    return f"# {spec.title}: key for {student}\n\n" + "\n".join(instance_markdown(i, k, None, policy=p.grading)
-                                                                for k, (i, p) in enumerate(zip(instances, spec.problems), 1))
+    head = f"# {spec.title}: key for {student}\n\n{inline_markdown(CONVENTIONS)}\n\n"
+    return head + "\n".join(instance_markdown(i, k, None, policy=p.grading, conventions_stated=True)
+                             for k, (i, p) in enumerate(zip(instances, spec.problems), 1))
 
 
 def key_latex(spec: Spec, student: str, instances) -> str:

@@ -22,10 +22,11 @@ def _answer(p) -> str:
     return f"$${answer_latex(p)}$$ (typed `{typed(p.answer, 6)}`)" if p.answer.size > 1 else f"${answer_latex(p)}$"
 
 
-def instance_markdown(inst: Instance, number: int, figure: str | None, answers=True, policy=None) -> str:
+def instance_markdown(inst: Instance, number: int, figure: str | None, answers=True, policy=None,
+                      conventions_stated: bool = False) -> str:
     """One problem as Markdown: statement, figure, parts (with their numbered choices), and the key (with what the
     course's grading ``policy`` sets, if given)."""
-    sheet = problem_sheet(inst.key_view(), number, policy=policy)
+    sheet = problem_sheet(inst.key_view(), number, policy=policy, conventions_stated=conventions_stated)
     parts = [{"label": f"${p.symbol}$", "points": p.points, "prompt": inline_markdown(p.prompt), "choices": p.choices,
               "answer": _answer(p.answer) + (f" (graded {p.graded})" if p.graded else "")} for p in sheet.parts]
     return render("markdown", "problemset/problem.md.j2", number=number, title=sheet.title, type=sheet.type, seed=sheet.seed,
@@ -53,7 +54,7 @@ def write_problem_set(instances, out_dir, title="Problem set") -> Path:
         atomic_write(out / "instances" / f"{stem}.json", inst.to_json() + "\n")
         records.append(inst.to_dict())
         png = write_figures(inst, out / "figures", stem)
-        body.append(instance_markdown(inst, k, f"figures/{stem}.png" if png else None))
+        body.append(instance_markdown(inst, k, f"figures/{stem}.png" if png else None, conventions_stated=True))
     atomic_write(out / "all.json", json.dumps(records, sort_keys=True, ensure_ascii=False, indent=1, allow_nan=False) + "\n")
     md = out / "problem-set.md"
     atomic_write(md, "\n".join(body))

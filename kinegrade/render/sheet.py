@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 from ..problems.instance import KeyView, StudentView
 from ..problems.model import Figure, Kind, Part
+from ..problems.text import CONVENTION_NOTE
 from .answers import shape_help, shape_words, symbol
 
 #: The conventions, stated once in a document (a cover, a header), in the dialect.
@@ -123,11 +124,22 @@ class ProblemSheet:
         return f"Figure: {self.figure.robot.name}" if self.figure is not None else ""
 
 
-def problem_sheet(view, number: int, title: str | None = None, policy=None) -> ProblemSheet:
+def without_conventions(statement: str) -> str:
+    """``statement`` without the conventions sentence a problem carries (for a document whose cover states them).
+
+    >>> without_conventions("Find S.\\n\\n" + CONVENTION_NOTE)
+    'Find S.'
+    """
+    return re.sub(r"\s*" + re.escape(CONVENTION_NOTE) + r"\s*", "\n\n", statement).strip()
+
+
+def problem_sheet(view, number: int, title: str | None = None, policy=None, conventions_stated: bool = False) -> ProblemSheet:
     """The sheet of one problem from a :class:`StudentView` (no answers) or a :class:`KeyView` (answers and steps).
 
     With the problem's :class:`~kinegrade.problems.policy.GradingPolicy`, the sheet says what the course set:
-    each part's tolerance where the policy sets one (``graded``), and the credit for named mistakes.
+    each part's tolerance where the policy sets one (``graded``), and the credit for named mistakes. With
+    ``conventions_stated`` (the document's cover or header states :data:`CONVENTIONS`), the statement leaves
+    out the conventions sentence each problem otherwise carries.
 
     Examples
     --------
@@ -152,6 +164,7 @@ def problem_sheet(view, number: int, title: str | None = None, policy=None) -> P
                                key.part(slot.name) if key is not None else None,
                                slot.tolerance.words() if set_tolerance else ""))
     credit = ", ".join(f"{code} {share * 100:g}%" for code, share in sorted(policy.credit.items())) if policy else ""
-    return ProblemSheet(number, title if title is not None else student.title, student.statement, dict(student.given),
+    statement = without_conventions(student.statement) if conventions_stated else student.statement
+    return ProblemSheet(number, title if title is not None else student.title, statement, dict(student.given),
                         student.figure, tuple(parts), student.points, student.type,
                         key.steps if key is not None else (), key.seed if key is not None else None, key is not None, credit)

@@ -76,10 +76,10 @@ def max_tip_speed(rng, mode):
                  [part("v_max", "$v_{max}$", Kind.SCALAR, [[v]])], steps, Figure(rb, tuple(q), coordinates=False))
 
 
-REASONS_2R = ("not singular", "the arm is fully stretched (θ2 = 0)", "the arm is folded back on itself (θ2 = 180°)")
+REASONS_2R = ("not singular", "the arm is fully stretched (θ₂ = 0)", "the arm is folded back on itself (θ₂ = 180°)")
 #: The PUMA 560's elbow is singular when the wrist centre is in line with links 2 and 3: θ3 = atan2(−d4, a3) (or + π).
 ELBOW_PUMA = float(np.arctan2(-0.4318, 0.0203))
-REASONS_PUMA = ("not singular", "wrist singularity: axes 4 and 6 line up (θ5 = 0)",
+REASONS_PUMA = ("not singular", "wrist singularity: axes 4 and 6 line up (θ₅ = 0)",
                 "elbow singularity: the arm is fully stretched or folded (wrist centre at the edge of reach)")
 
 
@@ -109,10 +109,12 @@ def singularities(rng, robot):
         rb = named_robot("puma-560")
         which = int(rng.integers(3))
         q = np.radians(rng.integers(-8, 9, 6) * 15.0)
+        # θ3 is θ_e + 15°·m in every variant, with θ_e = atan2(−d4, a3) (an irrational angle, written exactly): the
+        # elbow singularity is m = 0 or 12, and the statement's form is the same whichever reason is asked.
+        m = int(rng.choice([0, 12])) if which == 2 else int(rng.integers(-12, 13))
+        q[2] = ELBOW_PUMA + np.radians(15.0 * m)
         if which == 1:
             q[4] = 0.0
-        elif which == 2:
-            q[2] = ELBOW_PUMA + (np.pi if rng.random() < 0.5 else 0.0)
         # Each reason tested on its own: a pose that is singular for two reasons (or near one it is not
         # asked about) is redrawn, so exactly one listed reason is true.
         wrist = abs(np.sin(q[4])) < 1e-9
@@ -130,11 +132,10 @@ def singularities(rng, robot):
         reasons = REASONS_PUMA
         extra = []
         shown = angles_text(q)
-        if which == 2:  # the elbow angle is irrational: written exactly, as the lecture does
-            exact = (r"\operatorname{atan2}(-d_4, a_3)" if abs(q[2] - ELBOW_PUMA) < 1e-9
-                     else r"\operatorname{atan2}(-d_4, a_3) + 180^\circ")
-            shown = shown.replace(f"\\theta_3 = {degrees(q[2])}", f"\\theta_3 = {exact} \\approx {degrees(q[2])}")
-        what = f"The PUMA 560 has the {dh_text(rb.chain)}\n\nIt is at {shown}."
+        offset = "" if m == 0 else f" {'+' if m > 0 else '-'} {degrees(np.radians(15.0 * abs(m)))}"
+        shown = shown.replace(f"\\theta_3 = {degrees(q[2])}", f"\\theta_3 = \\theta_e{offset}")
+        what = (f"The PUMA 560 has the {dh_text(rb.chain)}\n\nIt is at {shown}, where "
+                f"$\\theta_e = \\operatorname{{atan2}}(-d_4, a_3)$.")
         given = dh_given(rb) | {"q": q}
     choices = numbered(*reasons)
     statement = f"{what} Is the configuration singular? If it is, say why."
