@@ -89,3 +89,17 @@ def test_the_puma_statement_writes_theta3_the_same_way_whichever_reason_is_asked
         assert re.search(r"\\theta_3 = \\theta_e( [+-] \d+\^\\circ)?,", inst.statement)
         forms.setdefault(reason, set()).add("atan2" in inst.statement)
     assert len(forms) == 3 and all(f == {True} for f in forms.values())
+
+
+def test_alt_text_says_what_the_figure_shows_and_no_more_than_it_prints():
+    from kinegrade.render.sheet import problem_sheet
+
+    for type_id in problems.types():
+        view = problems.generate(type_id, 3).student_view()
+        if view.figure is None:
+            continue
+        alt = problem_sheet(view, 1).figure_alt
+        assert alt.startswith("Figure: ") and "J1: " in alt and "drawn with their labelled axes" in alt, (type_id, alt)
+        assert all(f"({t[0]:g}" in alt for t in printed(view.figure)[:1])  # the legend's numbers, as printed
+        if type_id in SCHEMATIC:
+            assert not NUMBERS.search(alt), (type_id, alt)

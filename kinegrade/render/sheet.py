@@ -120,8 +120,26 @@ class ProblemSheet:
 
     @property
     def figure_alt(self) -> str:
-        """What the figure shows, in words (for screen readers and broken images)."""
-        return f"Figure: {self.figure.robot.name}" if self.figure is not None else ""
+        """What the figure shows, in words (for screen readers and broken images): the robot and its pose, each
+        joint as the legend gives it, the frames drawn and a force arrow. No more than the picture prints.
+
+        >>> from kinegrade.problems import generate
+        >>> problem_sheet(generate("dh-to-poe", 1).student_view(), 1).figure_alt
+        'Figure: RRP arm at home. J1: revolute; J2: revolute; J3: prismatic; frame 3 (home). Frames {0}, {1}, {2}, {3} drawn with their labelled axes.'
+        """
+        if self.figure is None:
+            return ""
+        from ..problems.figures.scene import scene
+
+        sc = scene(self.figure)
+        names = [label.sub for label in sc.labels if label.text in ("x", "y", "z") and label.sub]
+        frames = list(dict.fromkeys(names))  # in drawing order, once each
+        out = [f"Figure: {sc.title}", "; ".join(sc.key)]
+        if frames:
+            out.append("Frames " + ", ".join("{%s}" % f for f in frames) + " drawn with their labelled axes")
+        if any(label.text == "F" for label in sc.labels):
+            out.append("The tip force F is drawn as an arrow")
+        return ". ".join(x for x in out if x) + "."
 
 
 def without_conventions(statement: str) -> str:
