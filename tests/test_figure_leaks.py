@@ -74,7 +74,8 @@ def test_the_feedback_page_shows_a_workbook_figure_as_its_image_never_as_markdow
     view = problems.generate("poe-fk", 1).student_view()
     png = "iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mNk+M9QDwADhgGAWjR9awAAAABJRU5ErkJggg=="
     nb = nbformat.from_dict(workbook([problem_sheet(view, 1, "FK")], intro="# FK", figure_png=lambda figure: png))
-    assert "![figure](attachment:figure.png)" in "".join(c["source"] for c in nb.cells if c["cell_type"] == "markdown")
+    markdown = "".join(c["source"] for c in nb.cells if c["cell_type"] == "markdown")
+    assert f"![{problem_sheet(view, 1).figure_alt}](attachment:figure.png)" in markdown  # its alt text says what it shows
     page, _ = feedback(nb, StudentResult("x", Status.OK, max=1.0), "t")
     assert "attachment:figure.png" not in page and f"base64,{png}" in page
 
@@ -103,3 +104,13 @@ def test_alt_text_says_what_the_figure_shows_and_no_more_than_it_prints():
         assert all(f"({t[0]:g}" in alt for t in printed(view.figure)[:1])  # the legend's numbers, as printed
         if type_id in SCHEMATIC:
             assert not NUMBERS.search(alt), (type_id, alt)
+
+
+def test_html_keys_name_each_inline_figure_for_a_screen_reader():
+    from kinegrade.documents.keys import key_html
+    from kinegrade.problems.spec import example_spec_path, instances_for, load_spec
+
+    spec = load_spec(example_spec_path("demo"))
+    instances = instances_for(spec, "sample-student")
+    page = key_html(spec, "sample-student", instances)
+    assert page.count('<svg role="img" aria-label="Figure: ') == sum(i.figure is not None for i in instances) > 10

@@ -17,7 +17,7 @@ from ..progress import Progress
 from ..render.figures.svg import render_svg
 from ..problems.spec import Spec, instances_for
 from ..render.answers import answer_latex
-from ..render.html import inline_html, markdown_html, mathml, steps_html
+from ..render.html import escape, inline_html, markdown_html, mathml, steps_html
 from ..render.markdown import inline_markdown
 from ..render.sheet import CONVENTIONS, problem_sheet
 from ..templating import render
@@ -42,6 +42,8 @@ def key_html(spec: Spec, student: str, instances) -> str:
                   "graded": f"graded {part.graded}" if part.graded else ""}
                  for part in sheet.parts]
         svg = render_svg(sheet.figure) if sheet.figure is not None else None
+        if svg:  # the inline picture is an image to a screen reader, named by what it shows
+            svg = svg.replace("<svg ", f'<svg role="img" aria-label="{escape(sheet.figure_alt)}" ', 1)
         problems.append({"number": k, "title": sheet.title, "points": sheet.points, "type": sheet.type, "seed": sheet.seed,
                          "statement": Markup(markdown_html(sheet.statement, mathml)), "figure": Markup(svg) if svg else None,
                          "parts": parts, "steps": Markup(steps_html(sheet.steps, mathml)), "credit": sheet.credit})

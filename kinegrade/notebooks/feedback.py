@@ -123,7 +123,7 @@ def _markdown(source: str) -> Markup:
 
 
 #: Markdown's reference to a cell attachment (``![figure](attachment:figure.png)``).
-_ATTACHMENT_REF = re.compile(r"!\[[^\]\n]{0,200}\]\(attachment:[^)\s]{0,200}\)")
+_ATTACHMENT_REF = re.compile(r"!\[[^\]\n]{0,2000}\]\(attachment:[^)\s]{0,200}\)")
 
 
 def _attachments(cell) -> list:

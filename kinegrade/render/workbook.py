@@ -115,7 +115,8 @@ def workbook(sheets, *, intro: str, metadata=None, figure_png=None, figure_note:
         attachments = None
         if sheet.figure is not None and figure_png is not None:
             attachments = {"figure.png": {"image/png": figure_png(sheet.figure)}}
-            head += "\n\n![figure](attachment:figure.png)"
+            alt = sheet.figure_alt.replace("[", "(").replace("]", ")")  # what the figure shows, as its alt text
+            head += f"\n\n![{alt}](attachment:figure.png)"
         elif sheet.figure is not None and figure_note:
             head += f"\n\n{figure_note}"
         cells += [_markdown(head, attachments), _code(parameter_code(k, sheet.given), {"tags": ["parameters"]})]
