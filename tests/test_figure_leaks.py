@@ -114,3 +114,10 @@ def test_html_keys_name_each_inline_figure_for_a_screen_reader():
     instances = instances_for(spec, "sample-student")
     page = key_html(spec, "sample-student", instances)
     assert page.count('<svg role="img" aria-label="Figure: ') == sum(i.figure is not None for i in instances) > 10
+
+
+def test_displayed_math_on_a_feedback_page_scrolls_sideways_only():
+    """overflow-x alone makes the other axis auto: a matrix a pixel taller than its box got a stray scrollbar."""
+    from kinegrade.notebooks.feedback import CSS
+
+    assert "math[display=block]{overflow-x:auto;overflow-y:hidden}" in CSS

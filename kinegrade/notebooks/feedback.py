@@ -37,7 +37,7 @@ CSS = ("body{font-family:Helvetica,Arial,sans-serif;max-width:62rem;margin:1.5re
        ".kg-source{background:#f6f6f6;border-left:3px solid #999}.kg-output{background:#fff;border-left:3px solid #ddd}"
        ".kg-error{background:#fff3f3;border-left:3px solid #c33}.kg-image{max-width:100%;height:auto}"
        ".kg-part{background:#fffbe6;border:1px solid #d9b300;border-radius:4px;padding:.4rem .8rem;margin:.4rem 0 1rem}"
-       "math[display=block]{overflow-x:auto}")
+       "math[display=block]{overflow-x:auto;overflow-y:hidden}")
 STYLE_HASH = "sha256-" + base64.b64encode(hashlib.sha256(CSS.encode()).digest()).decode()
 
 MAX_MARKDOWN = 20_000        # characters of one Markdown cell rendered as Markdown (beyond: plain text)
