@@ -105,34 +105,29 @@ def with_convention(rb: Robot, convention: str) -> Robot:
     return robot_from_dh(rb.name, rb.chain.with_convention(convention), limits, rb.link_lengths)
 
 
-def require_generic_rank(rb: Robot, rng, tries: int = 3) -> None:
-    """Redraw an arm whose Jacobian is rank-deficient at generic joint values (coaxial or degenerate links)."""
+def require_generic_rank(rb: Robot, rng, tries: int = 3, coaxial: bool = False) -> None:
+    """Redraw an arm whose Jacobian is rank-deficient at generic joint values (coaxial or degenerate links); with
+    ``coaxial``, also one with two joints on one line there (which the rank misses beyond six joints)."""
     S = rb.screws_space()
     for _ in range(tries):
-        q = rng.uniform(-np.pi, np.pi, rb.n)
-        if np.linalg.matrix_rank(jacobian_space(S, q), tol=1e-8) == rank_needed(rb.n):
+        J = jacobian_space(S, rng.uniform(-np.pi, np.pi, rb.n))
+        if np.linalg.matrix_rank(J, tol=1e-8) == rank_needed(rb.n) and not (coaxial and coaxial_pairs(J)):
             return
+    if coaxial:
+        raise IllPosed("joints dependent at every pose (a rank-deficient Jacobian, or two joints on one line)")
     raise IllPosed("a degenerate arm (coaxial or dependent joints at every pose)")
 
 
-def require_generic_independence(rb: Robot) -> None:
-    """Redraw an arm whose joints are dependent at every pose: a rank-deficient Jacobian, or two joints on one
-    line (a DH row with a = α = 0), seen at generic joint values. The home pose of a DH table is often singular by
-    itself, so the screws at home are not the test; the values come from a fixed generator, not the problem's."""
-    probe = np.random.default_rng(20261220)
-    S = rb.screws_space()
-    for _ in range(3):
-        J = jacobian_space(S, probe.uniform(-np.pi, np.pi, rb.n))
-        if np.linalg.matrix_rank(J, tol=1e-8) == rank_needed(rb.n) and not coaxial_pairs(J):
-            return
-    raise IllPosed("joints dependent at every pose (a rank-deficient Jacobian, or two joints on one line)")
+#: The generic joint values a random DH table is checked at come from this seed, not from the problem's generator
+#: (the home pose of a DH table is often singular by itself, so its screws at home are not the test).
+DH_PROBE_SEED = 20261220
 
 
 def pick_dh_robot(rng, robot, convention, joints, n, hand) -> Robot:
     """A random DH table (``"auto"``: standard), or a named DH robot in the convention asked."""
     if robot == "random":  # a row with a = α = 0 puts two joints on one line: redrawn
         rb = random_dh_robot(rng, joints or None, n, "standard" if convention == "auto" else convention, hand)
-        require_generic_independence(rb)
+        require_generic_rank(rb, np.random.default_rng(DH_PROBE_SEED), coaxial=True)
         return rb
     return with_convention(named_robot(robot), convention)
 

@@ -12,7 +12,7 @@ MODULES += [f"kinegrade.problems.{m}" for m in ("registry", "robots.model", "rob
                                                  "spec", "figures.scene", "steps", "text", "model", "instance", "tolerance",
                                                  "points", "plain", "mistakes", "closed_form_steps", "solution_sets")]
 MODULES += ["kinegrade.problems", "kinegrade.solve", "kinegrade.grader.records", "kinegrade.notebooks.lms",
-            "kinegrade.documents.exam", "kinegrade.parallel", "kinegrade.progress", "kinegrade.prairielearn.runtime", "kinegrade.prairielearn.external",
+            "kinegrade.documents.exam", "kinegrade.parallel", "kinegrade.progress", "kinegrade.prairielearn.runtime", "kinegrade.prairielearn.workspace",
             "kinegrade.prairielearn.export"]
 MODULES += [f"kinegrade.render.{m}" for m in ("html", "latex", "markdown", "answers", "sheet", "workbook", "plain", "figures.svg",
                                               "figures.mpl")]

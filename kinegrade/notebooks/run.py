@@ -32,7 +32,8 @@ class RunResult:
 
 
 #: What each of the relay's notes (:mod:`.sandbox.relay`) means, by kind.
-_DROPS = {"large": "a message over {mib} MiB was dropped with the connection it came on (made again)", "buffers": "binary buffers on its messages were dropped",
+_DROPS = {"large": "a message over {mib} MiB was dropped with the connection it came on (made again)",
+          "buffers": "binary buffers on its messages were dropped",
           "over": "output beyond {mib} MiB, or a second reply, was dropped"}
 
 

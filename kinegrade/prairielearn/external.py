@@ -40,13 +40,12 @@ from ..grader.records import MAX_ANSWER_JSON, decode, read_records, reader_sourc
 from ..problems.points import integer_weights
 from ..render.plain import plain_text
 from ..render.workbook import variable
-from .workspace import WORKBOOK, ikin_api_text
+from .workspace import MAX_WORKBOOK_BYTES, WORKBOOK, ikin_api_text, notebook_problem
 
 #: What the variables mode's ``info.json`` says (PrairieLearn's maintained Python grader image).
 EXTERNAL_OPTIONS = {"enabled": True, "image": "prairielearn/grader-python", "serverFilesCourse": ["kinegrade_pl/"],
                     "entrypoint": ["/venv/bin/python3", "-m", "kinegrade_pl.prairielearn.external"],
                     "environment": {"PYTHONPATH": "/grade/serverFilesCourse"}, "timeout": 120}
-MAX_WORKBOOK_BYTES = 5 * 1024 ** 2
 #: The student's cells: seconds in all, and the child's limits.
 RUN_SECONDS = 60.0
 LIMITS = {"RLIMIT_AS": 2 * 1024 ** 3, "RLIMIT_CPU": 60, "RLIMIT_NPROC": 64, "RLIMIT_FSIZE": 64 * 1024 ** 2}
@@ -76,30 +75,6 @@ os.write(fd, json.dumps({"records": read(job["names"]).text, "errors": errors[:2
 def _line(text: str, limit: int = 300) -> str:
     """Student text on one line, without control characters."""
     return re.sub(r"[\x00-\x1f\x7f\u2028\u2029]+", " ", str(text))[:limit].strip()
-
-
-def notebook_problem(raw: bytes):
-    """``(notebook, None)`` for a workbook's bytes, or ``(None, what is wrong)``; nothing of the file is quoted.
-
-    Examples
-    --------
-    >>> notebook_problem(b'{"nbformat": 4, "nbformat_minor": 5, "metadata": {}, "cells": []}')[1] is None
-    True
-    >>> notebook_problem(b"not json")
-    (None, 'it is not JSON')
-    """
-    if len(raw) > MAX_WORKBOOK_BYTES:
-        return None, "it is larger than 5 MB"
-    try:
-        nb = json.loads(raw.decode("utf-8"))
-    except (ValueError, UnicodeDecodeError):
-        return None, "it is not JSON"
-    except RecursionError:
-        return None, "it is nested too deeply"
-    if not isinstance(nb, dict) or nb.get("nbformat") != 4 or not isinstance(nb.get("cells"), list) \
-            or not all(isinstance(c, dict) and c.get("cell_type") in ("code", "markdown", "raw") for c in nb["cells"]):
-        return None, "it is not a notebook in nbformat 4"
-    return nb, None
 
 
 def read_workbook(student_dir: Path):

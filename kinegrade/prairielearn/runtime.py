@@ -178,15 +178,12 @@ def _read(slot, value):
     return value, None
 
 
-#: The most of a saved workbook that is read (a notebook of ours is well under 1 MB).
-MAX_WORKBOOK_BYTES = 5 * 1024 ** 2
-
-
 def workbook_problem(files) -> str | None:
     """What is wrong with a saved ``Workbook.ipynb`` among the submitted ``_files`` (None: absent or a notebook).
 
     The boxes are what is graded; this only tells the student (and the instructor reviewing it) that the
-    file saved with the submission cannot be opened as a notebook. Nothing of the file is quoted.
+    file saved with the submission cannot be opened as a notebook (:func:`.workspace.notebook_problem`, the
+    check the workbook grader makes). Nothing of the file is quoted.
 
     Examples
     --------
@@ -197,7 +194,7 @@ def workbook_problem(files) -> str | None:
     >>> workbook_problem([{"name": "Workbook.ipynb", "contents": base64.b64encode(b"not json").decode()}])
     'it is not JSON'
     """
-    from .workspace import WORKBOOK
+    from .workspace import MAX_WORKBOOK_BYTES, WORKBOOK, notebook_problem
 
     entry = next((f for f in files or () if isinstance(f, dict) and f.get("name") == WORKBOOK), None)
     if entry is None:
@@ -207,15 +204,9 @@ def workbook_problem(files) -> str | None:
         return "it is larger than 5 MB" if isinstance(contents, str) else "its contents are missing"
     try:
         raw = base64.b64decode(contents, validate=True)
-        nb = json.loads(raw.decode("utf-8"))
-    except (ValueError, UnicodeDecodeError):
+    except ValueError:
         return "it is not JSON"
-    except RecursionError:
-        return "it is nested too deeply"
-    if not isinstance(nb, dict) or nb.get("nbformat") != 4 or not isinstance(nb.get("cells"), list) \
-            or not all(isinstance(c, dict) and c.get("cell_type") in ("code", "markdown", "raw") for c in nb["cells"]):
-        return "it is not a notebook in nbformat 4"
-    return None
+    return notebook_problem(raw)[1]
 
 
 def parse(data, type_id, options, grading):

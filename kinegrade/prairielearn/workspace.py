@@ -34,6 +34,8 @@ IKIN_API_COURSE_FILE = "kinegrade_pl/templates/notebooks/ikin_api.py"
 WORKBOOK_REQUIRED = ["Workbook.ipynb"]
 WORKSPACE_OPTIONS = {"image": "prairielearn/workspace-jupyterlab-python", "port": 8080, "home": "/home/jovyan",
                      "gradedFiles": ["Workbook.ipyn[b]"], "environment": {"LAUNCH_FILE_NAME": WORKBOOK}}
+#: The most of a submitted workbook that is read (a notebook of ours is well under 1 MB).
+MAX_WORKBOOK_BYTES = 5 * 1024 ** 2
 #: The workspace files of one variant stay well under this many bytes (they are stored in the variant's params).
 MAX_BYTES = 200_000
 
@@ -85,3 +87,27 @@ def ikin_api_text() -> str:
 
     templates = importlib.import_module(__name__.rsplit(".", 2)[0] + ".templates")  # kinegrade.templates, or the runtime's
     return (Path(list(templates.__path__)[0]) / "notebooks" / IKIN_API).read_text(encoding="utf-8")
+
+
+def notebook_problem(raw: bytes):
+    """``(notebook, None)`` for a workbook's bytes, or ``(None, what is wrong)``; nothing of the file is quoted.
+
+    Examples
+    --------
+    >>> notebook_problem(b'{"nbformat": 4, "nbformat_minor": 5, "metadata": {}, "cells": []}')[1] is None
+    True
+    >>> notebook_problem(b"not json")
+    (None, 'it is not JSON')
+    """
+    if len(raw) > MAX_WORKBOOK_BYTES:
+        return None, "it is larger than 5 MB"
+    try:
+        nb = json.loads(raw.decode("utf-8"))
+    except (ValueError, UnicodeDecodeError):
+        return None, "it is not JSON"
+    except RecursionError:
+        return None, "it is nested too deeply"
+    if not isinstance(nb, dict) or nb.get("nbformat") != 4 or not isinstance(nb.get("cells"), list) \
+            or not all(isinstance(c, dict) and c.get("cell_type") in ("code", "markdown", "raw") for c in nb["cells"]):
+        return None, "it is not a notebook in nbformat 4"
+    return nb, None
