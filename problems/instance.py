@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, replace
 
+from .figures.scene import Scene, scene
 from .model import Figure, Kind, Part, Step, Tolerance, plain
 from .points import split_points
 
@@ -58,7 +59,9 @@ class Slot:
 class StudentView:
     """What a student may receive of an instance: statement, given data, figure and answer slots.
 
-    It holds no answer, mistake, step, seed or option: nothing from which the key follows.
+    It holds no answer, mistake, step, seed or option: nothing from which the key follows. Its figure is
+    the drawn :class:`~kinegrade.problems.figures.scene.Scene` (lines, markers and labels in canvas
+    pixels), not the robot: a robot's home pose or joint axes may be what the problem asks.
     """
 
     type: str
@@ -66,7 +69,7 @@ class StudentView:
     topic: str
     statement: str
     given: dict
-    figure: Figure | None
+    figure: Scene | None
     slots: tuple
 
     def slot(self, name: str) -> Slot:
@@ -159,7 +162,8 @@ class Instance:
             Slot(p.name, p.prompt, p.kind, p.answer.shape[0],
                  None if p.kind == Kind.JOINT_ANGLE_SET else p.answer.shape[1], p.points, p.tolerance, p.choices)
             for p in self.parts)
-        return StudentView(self.type, self.title, self.topic, self.statement, dict(self.given), self.figure, slots)
+        figure = None if self.figure is None else scene(self.figure)
+        return StudentView(self.type, self.title, self.topic, self.statement, dict(self.given), figure, slots)
 
     def key_view(self) -> KeyView:
         """The student view with the answers, their mistakes and the worked steps."""

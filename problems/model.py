@@ -324,6 +324,9 @@ class Figure:
     def __post_init__(self):
         if not isinstance(self.robot, Robot):
             raise ValueError(f"robot: expected a Robot (Robot.from_dict reads its JSON); got {type(self.robot).__name__}")
+        if self.q is not None and self.coordinates:  # the joints' places at q are the forward-kinematics step
+            raise ValueError("coordinates: a figure drawn at given joint values prints no position; "
+                             "expected coordinates=False with q set")
 
     def to_dict(self) -> dict:
         return {"robot": plain(self.robot.to_dict()), "q": None if self.q is None else plain(list(self.q)),

@@ -1,6 +1,8 @@
-"""Random robots and poses for the tests (numpy Generators only)."""
+"""Random robots and poses for the tests (numpy Generators only), and the option sets every type is tried with."""
 
 import numpy as np
+
+from kinegrade import problems
 
 
 def random_rotation(rng):
@@ -72,3 +74,33 @@ def dh_fk(dh, q, joints, convention):
         else:
             T = T @ rot_x(al) @ trans(x=a) @ rot_z(th) @ trans(z=d)
     return T
+
+
+#: Extra option sets beyond one-at-a-time changes of each enumerated option.
+EXTRA_SETS = {
+    "matrix-log": [{"case": "near-pi", "hand": False}, {"case": "rotation", "hand": False}],
+    "jacobian-space": [{"joints": "RRR"}, {"joints": "RRPR"}, {"robot": "general", "n": 6}, {"n": 6}],
+    "jacobian-body": [{"n": 6}, {"robot": "general", "n": 6}],
+    "twist-from-rates": [{"joints": "RRR"}, {"n": 6}],
+    "poe-fk": [{"joints": "RRR"}, {"n": 6}],
+    "poe-screws": [{"n": 6}],
+    "ik-numerical": [{"n": 6}, {"robot": "general", "n": 6}, {"joints": "RRR"}],
+    "ik-spherical-wrist": [{"robot": "random", "convention": "modified"}],
+    "dh-fk": [{"robot": "puma-560", "convention": "standard"}, {"robot": "ur5", "convention": "modified"},
+              {"robot": "scara", "convention": "modified"}, {"robot": "stanford", "convention": "modified"},
+              {"robot": "planar-2r", "convention": "modified"}, {"robot": "planar-3r", "convention": "modified"}],
+    "dh-jacobian": [{"robot": "puma-560", "convention": "standard"}, {"robot": "ur5", "convention": "modified"},
+                    {"robot": "planar-2r", "convention": "modified"}, {"robot": "planar-3r", "convention": "modified"}],
+    "dh-to-poe": [{"robot": "puma-560", "convention": "standard"}, {"robot": "planar-3r", "convention": "modified"},
+                  {"robot": "planar-2r", "convention": "modified"}],
+}
+
+
+def option_sets(type_id) -> list:
+    """The default options, each enumerated option's other values one at a time, and the extra sets."""
+    out = [{}]
+    for name, opt in problems.problem_type(type_id).options.items():
+        for value in opt.choices or ():
+            if value != opt.default:
+                out.append({name: value})
+    return out + [x for x in EXTRA_SETS.get(type_id, []) if x not in out]

@@ -1,66 +1,41 @@
 """What a figure prints gives nothing away (issue 27): for types where the geometry is asked or the forward
 kinematics at the drawn pose is a step, the legend prints no coordinate; the one-step routes a student would take
 from a full legend (axes and points → S, a printed home position → M's p or a radius, positions at θ → the FK
-step) are written out, and shown to reach the key from the old legend, so the test can fail."""
+step) are in figure_routes.py and run in the stress test over every type and option set; here they are shown
+to reach the key from the legends the schematic types refuse, so that check can fail."""
 
 import re
 
-import numpy as np
 import pytest
 
 from kinegrade import problems
-from kinegrade import reference as ref
-from kinegrade.problems.figures.scene import scene
 from kinegrade.problems.model import Figure
-
-SCHEMATIC = ("dh-to-poe", "workspace-planar", "joint-rates", "max-tip-speed", "manipulability")
-NUMBERS = re.compile(r"\((-?[\d.e+-]+(?:, -?[\d.e+-]+)*)\)")
-
-
-def printed(figure) -> list:
-    """Every coordinate tuple the figure's title, labels and legend print."""
-    sc = scene(figure)
-    text = " ".join([sc.title, *sc.key, *(label.text for label in sc.labels)])
-    return [tuple(float(x) for x in m.split(", ")) for m in NUMBERS.findall(text)]
-
+from figure_routes import NUMBERS, SCHEMATIC, leaked, printed
 
 def _full(figure):
-    return Figure(figure.robot, figure.q, figure.force, figure.force_frame, coordinates=True)
+    """The figure as it would be drawn had the type allowed coordinates (for showing the routes can fail)."""
+    full = Figure(figure.robot, None, figure.force, figure.force_frame, coordinates=True, tool_name=figure.tool_name)
+    object.__setattr__(full, "q", figure.q)  # Figure refuses coordinates at q: this is the legend it refuses
+    return full
 
 
-def routes(inst, tuples) -> bool:
-    """Whether a one-step route from printed tuples reaches an answer of ``inst``."""
-    pts = [np.array(t) for t in tuples if len(t) == 3]
-    answers = [p.answer for p in inst.parts]
-    if inst.type == "dh-to-poe":  # the joints' axes and points give S; a printed home position gives M's p
-        axes_points = list(zip(pts[0::2], pts[1::2]))
-        if len(axes_points) >= inst.part("S").answer.shape[1]:
-            S = np.column_stack([ref.revolute_screw(a, q) for a, q in axes_points[:inst.part("S").answer.shape[1]]])
-            if np.allclose(S, inst.part("S").answer, atol=1e-3):
-                return True
-        return any(np.allclose(p, inst.part("M").answer[:3, 3], atol=1e-3) for p in pts)
-    if inst.type == "workspace-planar":  # a printed home position of the tip is the outer radius
-        return any(np.isclose(np.linalg.norm(p), a, atol=1e-3) for p in pts for a in np.ravel(answers[0]))
-    return bool(pts)  # the positions at the drawn θ are the forward-kinematics step itself
+#: Where a full legend gave an answer away (a one-joint DH arm's tip does not move with θ1). The DH types
+#: draw schematically beside them because their data is the table: a second description of the geometry
+#: would let a student skip the DH work the problem is about.
+LEAKED_WITH_COORDINATES = [(t, {}) for t in SCHEMATIC if t not in ("dh-fk", "ik-spherical-wrist")] + [("dh-fk", {"n": 1})]
 
 
-@pytest.mark.parametrize("type_id", SCHEMATIC)
-def test_schematic_figures_print_no_coordinate_and_the_old_legend_gave_the_answer_away(type_id):
-    reached = 0
-    for seed in range(12):
-        inst = problems.generate(type_id, seed)
-        fig = inst.student_view().figure
-        assert fig is not None and not fig.coordinates
-        assert printed(fig) == [], printed(fig)
-        legend = re.sub(r"J\d+|frame \d+|\{\w+\}", "", " ".join(scene(fig).key))
-        assert not re.search(r"\d", legend), scene(fig).key  # joints and frames named, nothing measured
-        reached += routes(inst, printed(_full(fig)))
-    assert reached > 0, f"{type_id}: the routes never reached the key from a full legend (the test could not fail)"
+@pytest.mark.parametrize("type_id, options", LEAKED_WITH_COORDINATES, ids=[t for t, _ in LEAKED_WITH_COORDINATES])
+def test_the_routes_reach_the_key_from_the_legend_a_schematic_type_refuses(type_id, options):
+    """So the test above can fail: with coordinates printed, a one-step route gives an answer away."""
+    insts = [problems.generate(type_id, s, **options) for s in range(12)]
+    reached = sum(bool(leaked(inst, _full(inst.figure))) for inst in insts)
+    assert reached > 0, f"{type_id}: the routes never reached the key from a full legend"
 
 
 def test_other_types_keep_their_coordinates():
     inst = problems.generate("poe-fk", 1)
-    assert inst.student_view().figure.coordinates and printed(inst.student_view().figure)
+    assert inst.figure.coordinates and printed(inst.student_view().figure)
 
 
 def test_the_feedback_page_shows_a_workbook_figure_as_its_image_never_as_markdown_source():
@@ -121,3 +96,9 @@ def test_displayed_math_on_a_feedback_page_scrolls_sideways_only():
     from kinegrade.notebooks.feedback import CSS
 
     assert "math[display=block]{overflow-x:auto;overflow-y:hidden}" in CSS
+
+
+def test_a_figure_at_given_joint_values_refuses_to_print_positions():
+    rb = problems.generate("joint-rates", 1).figure.robot
+    with pytest.raises(ValueError, match="coordinates: a figure drawn at given joint values prints no position"):
+        Figure(rb, (0.1, 0.2, 0.3))

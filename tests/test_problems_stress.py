@@ -23,7 +23,8 @@ import pytest
 
 from kinegrade import problems
 from kinegrade.problems.registry import Draft, check_draft as assert_well_posed
-from helpers import dh_fk
+from figure_routes import assert_figure_gives_nothing_away
+from helpers import dh_fk, option_sets
 
 N_SEEDS = int(__import__("os").environ.get("KINEGRADE_STRESS_SEEDS", "60"))
 #: Seeds for every option set other than the defaults (a fifth of N_SEEDS, at least 12, unless set).
@@ -503,36 +504,6 @@ def assert_no_answer_given(inst):
 
 CHECKS = {name[len("check_"):].replace("_", "-"): fn for name, fn in globals().items() if name.startswith("check_")}
 
-#: Extra option sets beyond one-at-a-time changes of each enumerated option.
-EXTRA_SETS = {
-    "matrix-log": [{"case": "near-pi", "hand": False}, {"case": "rotation", "hand": False}],
-    "jacobian-space": [{"joints": "RRR"}, {"joints": "RRPR"}, {"robot": "general", "n": 6}, {"n": 6}],
-    "jacobian-body": [{"n": 6}, {"robot": "general", "n": 6}],
-    "twist-from-rates": [{"joints": "RRR"}, {"n": 6}],
-    "poe-fk": [{"joints": "RRR"}, {"n": 6}],
-    "poe-screws": [{"n": 6}],
-    "ik-numerical": [{"n": 6}, {"robot": "general", "n": 6}, {"joints": "RRR"}],
-    "ik-spherical-wrist": [{"robot": "random", "convention": "modified"}],
-    "dh-fk": [{"robot": "puma-560", "convention": "standard"}, {"robot": "ur5", "convention": "modified"},
-              {"robot": "scara", "convention": "modified"}, {"robot": "stanford", "convention": "modified"},
-              {"robot": "planar-2r", "convention": "modified"}, {"robot": "planar-3r", "convention": "modified"}],
-    "dh-jacobian": [{"robot": "puma-560", "convention": "standard"}, {"robot": "ur5", "convention": "modified"},
-                    {"robot": "planar-2r", "convention": "modified"}, {"robot": "planar-3r", "convention": "modified"}],
-    "dh-to-poe": [{"robot": "puma-560", "convention": "standard"}, {"robot": "planar-3r", "convention": "modified"},
-                  {"robot": "planar-2r", "convention": "modified"}],
-}
-
-
-def option_sets(type_id) -> list:
-    """The default options, each enumerated option's other values one at a time, and the extra sets."""
-    out = [{}]
-    for name, opt in problems.problem_type(type_id).options.items():
-        for value in opt.choices or ():
-            if value != opt.default:
-                out.append({name: value})
-    return out + [x for x in EXTRA_SETS.get(type_id, []) if x not in out]
-
-
 CASES = [(t, o) for t in problems.types() for o in option_sets(t)]
 
 
@@ -600,6 +571,8 @@ def test_stress(type_id, options):
                 assert part.answer.shape[1] == 1
         try:
             assert_given_is_printed_exactly(inst)
+            if inst.figure is not None:
+                assert_figure_gives_nothing_away(inst)
             check(inst, inst.given)
         except AssertionError as exc:
             raise AssertionError(f"{type_id} {options} seed {seed}: {exc}") from exc

@@ -33,15 +33,9 @@ from ..render.workbook import variable, workbook as build_workbook
 from ..templating import render
 
 @lru_cache(maxsize=32)
-def _figure_png(figure_json: str) -> str:
-    """A figure as base64 PNG, drawn once for a student's workbook and solution alike."""
-    from ..problems.model import Figure
-
-    return base64.b64encode(render_figure(Figure.from_dict(json.loads(figure_json)), "png")).decode()
-
-
 def _embedded(figure) -> str:
-    return _figure_png(json.dumps(figure.to_dict(), sort_keys=True))
+    """A figure (the student view's scene, hashable) as base64 PNG, drawn once for a student's workbook and solution alike."""
+    return base64.b64encode(render_figure(figure, "png")).decode()
 
 
 def ikin_api() -> bytes:

@@ -81,7 +81,7 @@ def dh_fk(rng, robot, convention, joints, n, hand):
                  f"Find ${{}}^0T_{{{end}}}$, the pose of {words}, at {angles_text(q, chain.joints)}.")
     return Draft(dh_given(rb) | {"q": q}, statement,
                  [part("T_0n", f"${{}}^0T_{{{end}}}$", Kind.TRANSFORM, T, mistakes)], rs.dh_fk_steps(chain, q),
-                 Figure(rb))
+                 Figure(rb, coordinates=False))
 
 
 @register("dh-jacobian", "Geometric Jacobian from DH", "Denavit–Hartenberg", DH_OPTIONS)
@@ -104,7 +104,7 @@ def dh_jacobian(rng, robot, convention, joints, n, hand):
                  f"At {angles_text(q, chain.joints)}, find the geometric Jacobian $J = \\begin{{bmatrix}} J_v \\\\ J_\\omega \\end{{bmatrix}}$ "
                  f"(rows $[v; \\omega]$: the velocity of the origin of {words} and the angular velocity, in base-frame axes).")
     return Draft(dh_given(rb) | {"q": q}, statement, [part("J", f"$J(q)$, 6×{rb.n}, rows $[v; \\omega]$", Kind.JACOBIAN, J, mistakes)],
-                 steps, Figure(rb))
+                 steps, Figure(rb, coordinates=False))
 
 
 @register("dh-to-poe", "PoE description of a DH robot", "Denavit–Hartenberg", DH_OPTIONS)

@@ -215,7 +215,7 @@ def ik_spherical_wrist(rng, robot, convention):
                  f"Find all joint vectors $q$ with ${{}}^0T_6(q) = {tex(T_shown, GIVEN_DIGITS)}$ (radians), by kinematic decoupling: "
                  f"the wrist centre fixes $q_1, q_2, q_3$, then ${{}}^3R_6 = ({{}}^0R_3)^T R$ gives two wrist solutions each.")
     steps = spherical_wrist_steps(rb.chain, T, sols)
-    return Draft(dh_given(rb) | {"T_sd": T_shown}, statement, _count_and_set(sols, 6, ik_check(rb, T)), steps, Figure(rb))
+    return Draft(dh_given(rb) | {"T_sd": T_shown}, statement, _count_and_set(sols, 6, ik_check(rb, T)), steps, Figure(rb, coordinates=False))
 
 
 @register("workspace-planar", "Reachable and dexterous workspace of planar arms", "inverse kinematics",

@@ -53,7 +53,7 @@ def static_torques(rng, robot):
                  for i in reversed(range(2))]  # in the order the method runs: from the tip inward
         steps.append(Step("Torques about each joint axis", r"\tau = {}^3J^T\,{}^3F = %s" % tex(tau)))
         given = {"link_lengths": list(l), "theta": q, "F_tip": f}
-        figure = Figure(rb, tuple(q), tuple(F_tip[:3]), "tip", tool_name="3")  # the statement's tip frame {3}
+        figure = Figure(rb, tuple(q), tuple(F_tip[:3]), "tip", coordinates=False, tool_name="3")  # the statement's tip frame {3}
     else:
         rb = hand_robot(rng, None, 3)
         require_independent_axes(rb)
@@ -101,4 +101,4 @@ def velocity_propagation(rng, robot):
     steps.append(Step("In the base frame", r"{}^0v_{%d} = {}^0_{%d}R\,{}^{%d}v_{%d} = %s" % (t, t, t, t, tex(v_base))))
     parts = [part("v_tip", f"(a) ${{}}^{t}v_{t}$", Kind.VECTOR, v_tip, [Mistake("space-body-swapped", v_base.reshape(-1, 1), "This is the tip velocity in the base frame; (a) asks for it in the tip frame.")]),
              part("v_base", f"(b) ${{}}^0v_{t}$", Kind.VECTOR, v_base, [Mistake("space-body-swapped", v_tip.reshape(-1, 1), "This is the tip velocity in the tip frame; (b) asks for it in the base frame.")])]
-    return Draft(dh_given(rb) | {"theta": q, "theta_dot": qd}, statement, parts, steps, Figure(rb, tuple(q), tool_name=str(t)))
+    return Draft(dh_given(rb) | {"theta": q, "theta_dot": qd}, statement, parts, steps, Figure(rb, tuple(q), coordinates=False, tool_name=str(t)))

@@ -145,7 +145,7 @@ def singularities(rng, robot):
     steps = [Step("Jacobian at this configuration", r"J = %s" % tex(J_show)),
              Step("Singular values", r"\sigma = %s" % tex(np.linalg.svd(J_show, compute_uv=False))),
              Step("Verdict", r"\text{%s}" % reasons[which])]
-    return Draft(given, statement, [singular_part, why] + extra, steps, Figure(rb, tuple(q)))
+    return Draft(given, statement, [singular_part, why] + extra, steps, Figure(rb, tuple(q), coordinates=False))
 
 
 @register("manipulability", "Manipulability measure and ellipsoid", "velocity kinematics",

@@ -15,7 +15,7 @@ links join the joints in order from {s} to {b}; a key lists each joint's axis an
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from math import cos, radians, sin
 
 import numpy as np
@@ -76,6 +76,12 @@ class Scene:
     key: tuple = field(default=())
     width: int = WIDTH
     height: int = HEIGHT
+
+    def to_dict(self) -> dict:
+        """What is drawn, as JSON-ready lists (each item tagged with its kind): all a student view holds."""
+        return {"title": self.title, "items": [{"kind": type(it).__name__.lower()} | asdict(it) for it in self.items],
+                "labels": [asdict(label) for label in self.labels], "key": list(self.key),
+                "width": self.width, "height": self.height}
 
 
 def _fmt(v):
@@ -187,8 +193,10 @@ def _place(labels, obstacles, width, height):
     return placed
 
 
-def scene(figure: Figure) -> Scene:
+def scene(figure: Figure | Scene) -> Scene:
     """The picture of ``figure``: its robot at ``figure.q`` (home when None), in canvas pixels.
+
+    A :class:`Scene` (what a student view holds) is returned as it is.
 
     Examples
     --------
@@ -197,6 +205,8 @@ def scene(figure: Figure) -> Scene:
     >>> s.title, [l.text for l in s.labels if l.text.startswith("J")]
     ('PRPR robot at home', ['J1', 'J2', 'J3', 'J4'])
     """
+    if isinstance(figure, Scene):
+        return figure
     robot = figure.robot
     kinds, locs, axes, points, T = geometry(robot, figure.q)
     planar = is_planar(kinds, locs, axes, T)
