@@ -16,7 +16,7 @@ import numpy as np
 from ..problems.mistakes import implicit_mistakes
 from ..problems.model import MISTAKE_CODES, IKCheck, Kind, Part, Tolerance
 
-from .ik import grade_ik, grade_ik_set
+from .ik import grade_ik, grade_ik_set, is_empty_set
 from .parse import FormatError, parse_matrix
 from .results import NO_ANSWER, Grade, InstanceGrade, credited, fmt_cols, mistake_grade, shape_text, with_note
 
@@ -143,7 +143,10 @@ def grade(part, submission, credit=None) -> Grade:
 
 def _grade(key, submission, credit) -> Grade:
     try:
-        value = parse_matrix(submission).value
+        if key.kind == Kind.JOINT_ANGLE_SET and is_empty_set(submission):
+            value = np.zeros((key.answer.shape[0], 0))  # "none": the empty set
+        else:
+            value = parse_matrix(submission).value
     except FormatError as exc:
         msg = f"Could not read your answer: {exc}."
         return Grade(0.0, msg, None, str(exc), {})

@@ -155,12 +155,42 @@ def _set_result(key, value):
     return found, others, bad, dup
 
 
+#: What a student may type for a set with no member (an unreachable target has no IK solution).
+EMPTY_SET_WORDS = ("none", "[]", "[ ]", "{}", "no solution", "no solutions", "empty")
+
+
+def is_empty_set(submission) -> bool:
+    """Whether ``submission`` says "no solutions": one of :data:`EMPTY_SET_WORDS` (any case), brackets with nothing
+    inside (``[[], []]``, what ``json.dumps`` writes for a 2×0 array), or an empty array.
+
+    Examples
+    --------
+    >>> is_empty_set("None"), is_empty_set("[[], []]"), is_empty_set([]), is_empty_set("[1, 2]"), is_empty_set("")
+    (True, True, True, False, False)
+    """
+    if isinstance(submission, str):
+        text = " ".join(submission.lower().split()).rstrip(".")
+        return text in EMPTY_SET_WORDS or (len(text) < 200 and "[" in text and not text.strip("[](){},; "))
+    if isinstance(submission, (list, tuple)) and len(submission) == 0:
+        return True
+    shape = getattr(submission, "shape", None)
+    return isinstance(shape, tuple) and 0 in shape and len(shape) <= 2
+
+
 def grade_ik_set(key, value, note, credit=None):
     """All solutions, one per column, matched as a set."""
     chk = key.check
     n = chk.n
     expected = key.answer.shape[1]
     diagnosis = None
+    if value.shape[1] == 0:  # "none"
+        if expected == 0:
+            return Grade(1.0, with_note("Correct: there is no solution.", note), None, None, {"found": 0, "expected": 0})
+        return Grade(0.0, f"There {'is a solution' if expected == 1 else 'are solutions'}: you gave none.", None, None,
+                     {"found": 0, "expected": expected})
+    if expected == 0:
+        return Grade(0.0, "There is no solution: no joint values reach the target (compare its distance with the "
+                     "workspace's radii).", None, None, {"found": 0, "expected": 0, "wrong_columns": list(range(value.shape[1]))})
     readings = []
     if value.shape[0] == n:
         readings.append((value, None))

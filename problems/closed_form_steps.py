@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..reference import frames_dh, skew, wrap_angle
+from ..reference import fk_dh, frames_dh, skew, wrap_angle
 from ..reference.analytic_ik import BOUNDARY_TOL
 from .model import Step
 from .text import num, tex
@@ -170,6 +170,20 @@ def _distinct(values, tol=1e-6):
     return out
 
 
+def reach_bound(chain) -> float:
+    """An upper bound on the distance of a DH arm's last frame (or tool) from the base: each link moves it by at most
+    |a| + |d|.
+
+    Examples
+    --------
+    >>> from kinegrade.reference import DHChain
+    >>> reach_bound(DHChain([[1, 0, 0.5, 0], [2, 0, 0, 0]], "RR", "standard"))
+    3.5
+    """
+    bound = float(np.abs(chain.dh[:, 0]).sum() + np.abs(chain.dh[:, 2]).sum())
+    return bound + (float(np.linalg.norm(chain.tool[:3, 3])) if chain.tool is not None else 0.0)
+
+
 def spherical_wrist_steps(chain, T, solutions) -> list:
     """Steps of kinematic decoupling: wrist centre, θ1, θ3, θ2, ³R_6 per arm solution, two wrists each, the count.
 
@@ -189,12 +203,23 @@ def spherical_wrist_steps(chain, T, solutions) -> list:
     """
     T = np.asarray(T, dtype=float)
     sols = [np.asarray(s, dtype=float) for s in solutions]
-    pts, dirs = _axes(chain, sols[0])
-    p_w = _meeting_point(pts[3:], dirs[3:])
-    p_w6 = np.linalg.solve(T, np.r_[p_w, 1.0])[:3]  # the wrist centre in the last frame: constant
+    q = sols[0] if sols else np.zeros(6)
+    pts, dirs = _axes(chain, q)
+    T_q = fk_dh(chain, q)
+    p_w6 = np.linalg.solve(T_q, np.r_[_meeting_point(pts[3:], dirs[3:]), 1.0])[:3]  # the wrist centre in the last frame: constant
+    p_w = (T @ np.r_[p_w6, 1.0])[:3]
     last = "t" if chain.tool is not None else "6"
     steps = [Step("Wrist centre: where axes 4, 5 and 6 meet; fixed in the last frame, so it follows from T alone",
                   r"p_w = R\,{}^{%s}p_w + p,\ {}^{%s}p_w = %s,\ p_w = %s" % (last, last, tex(p_w6), tex(p_w)), p_w)]
+    if not sols:
+        far = float(np.linalg.norm(T[:3, 3]))
+        bound = reach_bound(chain)
+        tool = r" (plus the tool's offset)" if chain.tool is not None else ""
+        steps.append(Step(f"Out of reach: the target is {num(far)} from the base, but no link moves the last frame more than "
+                          r"$|a_i| + |d_i|$, so the arm reaches at most $\sum (|a_i| + |d_i|)%s = %s$: no $\theta_1, \theta_2, \theta_3$ "
+                          "place the wrist centre" % (tool, num(bound)), r"%s > %s" % (num(far), num(bound)), far))
+        steps.append(Step("Why 0 solutions: the pose is out of reach", r"\#\text{solutions} = 0", 0.0))
+        return steps
     theta1 = _distinct([s[0] for s in sols])
     steps.append(Step("Shoulder: θ1 turns the arm's plane onto the wrist centre (front and back: %d values)" % len(theta1),
                       r"\theta_1 \in \{%s\}" % ", ".join(num(t) for t in theta1), np.array(theta1)))

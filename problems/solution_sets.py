@@ -143,7 +143,8 @@ def check_solution_set(key, S, M, T_target, revolute, rng, starts: int = 64) -> 
     revolute = np.asarray(revolute, dtype=bool)
     if not np.isfinite(key).all():
         return "a solution is not finite"
-    _, err = _residual(S, M, key.T, np.asarray(T_target, dtype=float))
+    key = key.reshape(len(revolute), -1)
+    _, err = _residual(S, M, key.T, np.asarray(T_target, dtype=float)) if key.shape[1] else (None, np.zeros(0))
     if (err > 1e-7).any():
         return "a listed solution does not reach the target"
     if distinct(key, revolute).shape[1] != key.shape[1]:

@@ -159,6 +159,8 @@ def tex(A, digits=4) -> str:
     A = np.asarray(A, dtype=float)
     if A.ndim == 0:
         return num(A, digits)
+    if A.size == 0:
+        return r"\text{none}"  # an empty solution set
     if A.ndim == 1:
         A = A.reshape(-1, 1)
     rows = [" & ".join(num(x, digits) for x in r) for r in A]

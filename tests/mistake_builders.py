@@ -33,7 +33,7 @@ def generic(inst):
     out = []
     for p in inst.parts:
         a, kind = p.answer, p.kind.value
-        if kind in ("choice", "count"):
+        if kind in ("choice", "count") or a.size == 0:  # an empty set has no entry to get wrong
             continue
         if a.shape[0] > 1 and a.shape[1] > 1 and kind != "joint-angle-set":
             out.append((p.name, "transposed", a.T))

@@ -10,7 +10,7 @@ import pytest
 
 from kinegrade import problems
 from kinegrade import reference as ref
-from kinegrade.problems.closed_form_steps import matrix_log_steps, planar_2r_steps, planar_3r_steps
+from kinegrade.problems.closed_form_steps import matrix_log_steps, planar_2r_steps, planar_3r_steps, reach_bound
 
 SEEDS = range(200)
 
@@ -126,7 +126,7 @@ def test_planar_3r_steps(seed):
                                      {"convention": "standard"}])
 def test_spherical_wrist_steps(options):
     for seed in range(8):
-        inst = problems.generate("ik-spherical-wrist", seed=seed, **options)
+        inst = problems.generate("ik-spherical-wrist", seed=seed, case="reachable", **options)
         chk = inst.part("solutions").check
         sols = inst.part("solutions").answer
         g = inst.given
@@ -153,3 +153,18 @@ def test_spherical_wrist_steps(options):
         assert steps[-1].value == sols.shape[1] and "Why" in steps[-1].title
         if not options.get("robot"):
             assert "2 shoulder × 2 elbow × 2 wrist = 8" in steps[-1].title
+
+
+@pytest.mark.parametrize("robot", ["puma-560", "random"])
+def test_an_unreachable_wrist_pose_has_no_solution_and_the_steps_say_why(robot):
+    for seed in range(6):
+        inst = problems.generate("ik-spherical-wrist", seed=seed, case="none", robot=robot)
+        chk = inst.part("solutions").check
+        assert inst.part("count").answer[0, 0] == 0 and inst.part("solutions").answer.shape == (6, 0)
+        far, bound = inst.steps[1].value, reach_bound(ref.DHChain(inst.given["dh"], inst.given["joints"], inst.given["convention"]))
+        assert far == pytest.approx(np.linalg.norm(np.array(inst.given["T_sd"])[:3, 3])) and far > bound
+        rng = np.random.default_rng(seed)
+        for _ in range(40):  # reached at random joint values: never as far as the bound, so never the target
+            T = ref.fk_space(chk.S, chk.M, rng.uniform(-np.pi, np.pi, 6))
+            assert np.linalg.norm(T[:3, 3]) <= bound + 1e-9
+        assert inst.steps[-1].title == "Why 0 solutions: the pose is out of reach"

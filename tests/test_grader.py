@@ -432,3 +432,19 @@ def test_grade_answers_command(capsys, tmp_path):
     (tmp_path / "bad.json").write_text(json.dumps({"nope": "1"}))
     assert main(["grade-answers", str(tmp_path / "key.json"), str(tmp_path / "bad.json")]) == 2
     assert "one object of part name" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("type_id", ["ik-planar-2r", "ik-planar-3r", "ik-spherical-wrist"])
+def test_an_empty_solution_set_is_answered_with_none_and_graded_as_a_set(type_id):
+    """Issue 27: the set is asked in every variant; "none" (or [], or a 2×0 array) is right exactly when there is none."""
+    empty = problems.generate(type_id, 2, case="none").part("solutions")
+    full = problems.generate(type_id, 2, case="two" if type_id != "ik-spherical-wrist" else "reachable").part("solutions")
+    n = empty.answer.shape[0]
+    for said in ("none", "None.", "[]", " [ ] ", "no solutions", json.dumps(np.zeros((n, 0)).tolist()), np.zeros((n, 0)), []):
+        assert grade(empty, said).score == 1.0, said
+        g = grade(full, said)
+        assert g.score == 0.0 and g.format_error is None and "you gave none" in g.feedback
+    g = grade(empty, _sub(np.ones((n, 1))))
+    assert g.score == 0.0 and g.feedback.startswith("There is no solution")
+    assert grade(empty, "").format_error and grade(empty, "nothing").format_error  # not an answer: a format error
+    assert grade(full, _sub(full.answer)).score == 1.0

@@ -171,7 +171,17 @@ def test_ik_parts_carry_an_fk_check():
 def test_cases_of_planar_ik():
     counts = {case: problems.generate("ik-planar-2r", 3, case=case).part("count").answer[0, 0] for case in ("two", "one", "none")}
     assert counts == {"two": 2, "one": 1, "none": 0}
-    assert [p.name for p in problems.generate("ik-planar-2r", 3, case="none").parts] == ["count"]
+    none = problems.generate("ik-planar-2r", 3, case="none")
+    assert [p.name for p in none.parts] == ["count", "solutions"] and none.part("solutions").answer.shape == (2, 0)
+
+
+def test_one_layout_whatever_the_count_and_the_count_differs_across_a_class():
+    """Issue 27: a case fixed per type made part (a) free points; now the layout is fixed and the count is not."""
+    for type_id in ("ik-planar-2r", "ik-planar-3r", "ik-spherical-wrist"):
+        insts = [problems.generate(type_id, seed) for seed in range(40)]
+        layouts = {tuple((p.name, p.answer.shape[0], p.points) for p in i.parts) for i in insts}
+        counts = {int(i.part("count").answer[0, 0]) for i in insts}
+        assert len(layouts) == 1 and len(counts) >= 2 and 0 in counts, (type_id, layouts, counts)
 
 
 @pytest.mark.parametrize("call, message", [

@@ -431,21 +431,25 @@ def many_start_solutions(S, M, T, rng, starts=24):
 
 
 def _check_sets(i, position_only=False, search=False):
-    if i.part("count").answer[0, 0] == 0:
-        assert len(i.parts) == 1
-        return
+    """The set (present in every variant: one layout) lists every solution once; an empty one when there is none."""
+    assert [p.name for p in i.parts] == ["count", "solutions"]
     chk = i.part("solutions").check
     S, M, T = chk.S, chk.M, chk.T_target
     sols = ans(i, "solutions")
-    assert sols.shape[1] == i.part("count").answer[0, 0]
+    assert sols.shape == (S.shape[1], i.part("count").answer[0, 0])
+    if sols.shape[1] == 0:
+        if search:  # no start of the many-start search reaches the target either
+            assert many_start_solutions(S, M, T, np.random.default_rng(i.seed), starts=8) == []
+        return
     assert np.isfinite(sols).all() and sols.shape[1] <= 8
     for k in range(sols.shape[1]):
         assert _pose_ok(S, M, sols[:, k], T, position_only)  # exact data: reached to 1e-9
         for j in range(k):
             assert _wrapped_gap(sols[:, k], sols[:, j]) > 1e-4, "a solution listed twice"
     if search and i.seed % SEARCH_EVERY == 0:  # complete: every solution another method finds is in the key
+        double = sols.shape[1] == 1  # a boundary's double root: Newton's error there is the square root of its residual
         for th in many_start_solutions(S, M, T, np.random.default_rng(i.seed)):
-            assert min(_wrapped_gap(th, sols[:, k]) for k in range(sols.shape[1])) < 1e-5, f"key misses {th}"
+            assert min(_wrapped_gap(th, sols[:, k]) for k in range(sols.shape[1])) < (1e-4 if double else 1e-5), f"key misses {th}"
 
 
 def check_ik_planar_2r(i, p):
@@ -468,8 +472,8 @@ def check_ik_spherical_wrist(i, p):
     sols = ans(i, "solutions")
     for k in range(sols.shape[1]):  # and by elementary DH matrices, to the printed pose exactly
         assert np.abs(dh_tool_fk(p, sols[:, k]) - np.array(p["T_sd"])).max() < 1e-9
-    if i.options["robot"] == "puma-560":
-        assert sols.shape[1] == 8
+    if i.options["robot"] == "puma-560" and sols.shape[1]:
+        assert sols.shape[1] == 8  # generic: 2 shoulders × 2 elbows × 2 wrists
 
 
 def check_workspace_planar(i, p):
@@ -555,9 +559,10 @@ def assert_given_is_printed_exactly(inst):
                                                         for t, o in CASES])
 def test_stress(type_id, options):
     check = CHECKS[type_id]
-    layouts = set()
+    layouts, counts = set(), set()
     for seed in seeds_for(options):
         inst = problems.generate(type_id, seed, **options)
+        counts |= {float(p.answer[0, 0]) for p in inst.parts if p.kind == "count" and "solutions" in [q.name for q in inst.parts]}
         text = inst.to_json()
         assert "NaN" not in text and "Infinity" not in text
         back = problems.Instance.from_dict(json.loads(text))
@@ -578,6 +583,8 @@ def test_stress(type_id, options):
             raise AssertionError(f"{type_id} {options} seed {seed}: {exc}") from exc
     # Fair: every variant of a type and option set has the same parts, points and answer shapes.
     assert len(layouts) == 1 or type_id in VARIABLE_SHAPE, layouts
+    if options.get("case", "any") == "any" and len(counts) and len(seeds_for(options)) >= 12:
+        assert len(counts) > 1, f"every variant has {counts.pop():g} solutions: the count is free points for the class"
 
 
 #: Types whose answer shape follows the drawn robot (n joints) when the options leave n free.

@@ -39,7 +39,9 @@ from kinegrade.render.answers import python_literal, typed
 pytestmark = pytest.mark.xdist_group("sandbox")
 
 UNEVEN = spec_from_dict({"title": "Same score", "id": "same-score", "secret": "same-score-secret-1",
-                         "problems": [{"type": t, "id": t, "points": 0.7} for t in problems.types()]})
+                         "problems": [{"type": t, "id": t, "points": 0.7} for t in problems.types()] +
+                                     [{"type": t, "id": f"{t}-none", "points": 0.7, "options": {"case": "none"}}  # empty sets
+                                      for t in ("ik-planar-2r", "ik-spherical-wrist")]})
 POLICY = spec_from_dict({"title": "Same policy", "id": "same-policy", "secret": "same-policy-secret-1",
                          "grading": {"credit": {"transposed": 0.5, "degrees": 0.5, "twist-order-swapped": 0.25}},
                          "problems": [
@@ -80,6 +82,8 @@ def _wrong(part):
         return np.array([[next(c.number for c in part.choices if c.number != a[0, 0])]], float)
     if part.kind == Kind.COUNT:
         return a + 1
+    if a.size == 0:  # no solution: any column is wrong
+        return np.full((a.shape[0], 1), 100.0)
     return a + 100.0 + np.abs(a)
 
 

@@ -298,7 +298,7 @@ def test_list_and_generate(capsys):
     code, out, _ = run(capsys, "list")
     lines = out.strip().splitlines()
     assert code == 0 and [line.split()[0] for line in lines if not line.startswith(" ")] == problems.types()
-    assert "    --option case=two|one|none  (default two)" in out and "--option hand=true|false  (default true)" in out
+    assert "    --option case=any|two|one|none  (default any)" in out and "--option hand=true|false  (default true)" in out
     code, out, _ = run(capsys, "list", "--json")
     assert [r["id"] for r in json.loads(out)] == problems.types()
     code, out, _ = run(capsys, "generate", "poe-fk", "--seed", "4", "--count", "2", "--option", "joints=RRPR", "--json")

@@ -37,7 +37,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..grader import FormatError, grade_instance, parse_matrix
+from ..grader import FormatError, grade_instance, is_empty_set, parse_matrix
 from ..problems import generate as generate_instance
 from ..problems.model import Kind
 from ..problems.points import integer_weights
@@ -164,6 +164,8 @@ def generate(data, type_id, options, grading, workspace=False, variables=False):
             data["correct_answers"][slot.name] = float(shown(part.answer)[0, 0])
         else:
             data["correct_answers"][slot.name] = to_json(shown(part.answer))
+            if part.answer.size == 0:  # no solution: pl-matrix-input shows an empty array's MATLAB form as "[", so say it
+                data["correct_answers"].setdefault("_none", []).append({"label": entry["label"]})
         params["parts"].append(entry)
 
 
@@ -223,6 +225,11 @@ def parse(data, type_id, options, grading):
             continue  # pl-multiple-choice parses its own options
         raw = data["raw_submitted_answers"].get(name)
         if raw is None:
+            continue
+        if slot.kind == Kind.JOINT_ANGLE_SET and is_empty_set(str(raw)):  # "none": no solution
+            data["format_errors"].pop(name, None)
+            data["submitted_answers"][name] = to_json(np.zeros((slot.rows, 0)))
+            data["submitted_answers"].setdefault("_pl_matrix_input_format", {})[name] = "python"  # shown as [], not "["
             continue
         try:
             value = parse_matrix(str(raw)).value if name in data["format_errors"] else from_json(data["submitted_answers"].get(name))
@@ -316,6 +323,8 @@ def test(data, type_id, options, grading):
             value = part.answer
         elif slot.kind.is_number:
             value = part.answer + 10.0 + abs(part.answer)
+        elif part.answer.size == 0:  # no solution: any column is wrong
+            value = np.full((part.answer.shape[0], 1), 100.0)
         else:
             value = part.answer + 100.0
         value = np.round(value) if slot.kind == Kind.COUNT else value

@@ -55,6 +55,8 @@ def typed(a, digits=None) -> str:
     ('[[0.5], [0]]', '[[1.0, 2.5]]')
     """
     a = np.atleast_2d(np.asarray(a, dtype=float))
+    if a.size == 0:
+        return "none"  # an empty solution set, as the grader reads it
     fmt = (lambda x: num(x, digits)) if digits is not None else (lambda x: repr(float(x) + 0.0))
     return "[" + ", ".join("[" + ", ".join(fmt(x) for x in r) + "]" for r in a) + "]"
 
@@ -130,7 +132,7 @@ def shape_words(slot) -> str:
     if slot.kind.is_number:
         return "a number"
     if slot.kind == Kind.JOINT_ANGLE_SET:
-        return f"a matrix with {slot.rows} rows, one column per solution"
+        return f"a matrix with {slot.rows} rows, one column per solution (none if there are none)"
     if slot.columns == 1:
         return f"a {slot.rows}×1 column"
     return f"a {slot.rows}×{slot.columns} matrix"
@@ -148,7 +150,7 @@ def shape_help(slot) -> str:
     rule = f"Arithmetic such as pi/2 or sqrt(3)/2 is fine in entries. {graded}"
     if slot.kind == Kind.JOINT_ANGLE_SET:
         return (f"One solution per column: {slot.rows} rows, as many columns as solutions, e.g. [[a1, b1], [a2, b2], ...] "
-                f"or [a1 b1; a2 b2; ...]. {rule}")
+                f"or [a1 b1; a2 b2; ...]; type none if there is no solution. {rule}")
     if slot.columns == 1:
         return f"A column vector ({slot.rows}×1), typed [[a], [b], ...] or [a; b; ...]. {rule}"
     return f"A {slot.rows}×{slot.columns} matrix, typed [[a, b, ...], [c, d, ...], ...] or [a b ...; c d ...; ...]. {rule}"

@@ -78,7 +78,10 @@ def _label(part) -> str:
 
 def _answer_source(var: str, part) -> str:
     if part.answer is None:
-        return f"{var} = None  # your answer: {part.shape_words}"
+        words = part.shape_words
+        if part.slot.kind == Kind.JOINT_ANGLE_SET:  # "none" on paper; in Python, None is an answer not given
+            words = words.replace("(none if there are none)", f"(np.zeros(({part.slot.rows}, 0)) if there are none)")
+        return f"{var} = None  # your answer: {words}"
     value = part.answer.answer if not part.answer.kind.is_number else float(part.answer.answer[0, 0])
     return f"{var} = {python_literal(value)}"
 

@@ -6,7 +6,7 @@ import numpy as np
 
 from ... import reference as ref
 from .. import steps as rs
-from ..closed_form_steps import planar_2r_steps, planar_3r_steps, spherical_wrist_steps
+from ..closed_form_steps import planar_2r_steps, planar_3r_steps, reach_bound, spherical_wrist_steps
 from ..model import Figure, IKCheck, Kind, Mistake, Step, Tolerance, part
 from ..options import dh_given, pick_robot, require_conditioned, require_generic_rank, robot_given, with_convention
 from ..solution_sets import check_solution_set
@@ -93,38 +93,54 @@ def ik_numerical(rng, robot, frame, n, joints):
 
 
 def _count_and_set(sols, n, check, count_prompt="How many solutions are there?"):
-    parts = [part("count", count_prompt, Kind.COUNT, [[float(len(sols))]])]
-    if sols:
-        A = np.array(sols).T.reshape(n, -1)
-        parts.append(part("solutions", "All solutions, one column each (any order)", Kind.JOINT_ANGLE_SET, A, check=check))
-    return parts
+    """The count and the set, in every variant (one layout): the set is empty (n × 0) for an unreachable target."""
+    A = np.array(sols, dtype=float).T.reshape(n, len(sols))
+    return [part("count", count_prompt, Kind.COUNT, [[float(len(sols))]]),
+            part("solutions", "All solutions, one column each (any order; none if there are none)", Kind.JOINT_ANGLE_SET, A,
+                 check=check)]
 
 
-@register("ik-planar-2r", "Both IK branches of a planar 2R arm", "inverse kinematics",
-          {"case": Option("two", ("two", "one", "none"),
-                          help="two solutions (count and both branches), one (the workspace boundary) or none (unreachable)")})
+#: How often a class's variants of the analytic IK types have two solutions, one (a workspace boundary) or
+#: none (out of reach), with ``case="any"``: the count differs across a class, the layout does not.
+CASES = ("two", "two", "two", "one", "none")
+CASE_OPTION = Option("any", ("any", "two", "one", "none"),
+                     help="any (two, one or no solutions, drawn per variant: 60/20/20 %), or always two solutions, "
+                          "one (the workspace boundary) or none (unreachable)")
+
+
+def _case(rng, case) -> str:
+    return CASES[int(rng.integers(len(CASES)))] if case == "any" else case
+
+
+def _planar_target(rng, l, case, reach):
+    """An exact point with the 2R sub-arm ``l`` at the boundary (``case="one"``) or out of reach (``"none"``)."""
+    c, s_ = (float(v) for v in EXACT_DIRECTIONS[rng.integers(len(EXACT_DIRECTIONS))])
+    if case == "one":
+        if l[0] == l[1] and rng.random() < 0.5:
+            raise IllPosed("equal links: the inner boundary is the base itself")
+        r = l[0] + l[1] if rng.random() < 0.7 or l[0] == l[1] else abs(l[0] - l[1])
+    else:
+        r = l[0] + l[1] + reach
+    return exact_point(r * c), exact_point(r * s_)
+
+
+@register("ik-planar-2r", "Both IK branches of a planar 2R arm", "inverse kinematics", {"case": CASE_OPTION})
 def ik_planar_2r(rng, case):
-    """Both elbow branches, for targets with two, one or no solutions (one layout per case).
+    """Both elbow branches, for targets with two, one or no solutions (one layout for all).
 
     Joint angles come from the 3-4-5 triangle and quarter turns, so the target is exact and the
     key's angles are exactly the ones the target was made from.
     """
     l = nice_link_lengths(rng, 2)
     rb = planar_2r(*l)
+    q = exact_angles(rng, 2)
+    if abs(np.sin(q[1])) < 0.5:
+        raise IllPosed("too close to the boundary")
+    case = _case(rng, case)  # drawn after the redraws of a two-solution target, so the shares hold
     if case == "two":
-        q = exact_angles(rng, 2)
-        if abs(np.sin(q[1])) < 0.5:
-            raise IllPosed("too close to the boundary")
         x, y = (exact_point(v) for v in ref.fk_dh(rb.chain, q)[:2, 3])
     else:
-        c, s_ = (float(v) for v in EXACT_DIRECTIONS[rng.integers(len(EXACT_DIRECTIONS))])
-        if case == "one":
-            if l[0] == l[1] and rng.random() < 0.5:
-                raise IllPosed("equal links: the inner boundary is the base itself")
-            r = l[0] + l[1] if rng.random() < 0.7 or l[0] == l[1] else abs(l[0] - l[1])
-        else:
-            r = l[0] + l[1] + float(rng.choice([0.25, 0.5, 1.0]))
-        x, y = exact_point(r * c), exact_point(r * s_)
+        x, y = _planar_target(rng, l, case, float(rng.choice([0.25, 0.5, 1.0])))
     sols = ref.ik_planar_2r(l[0], l[1], x, y)
     expected = {"two": 2, "one": 1, "none": 0}[case]
     if len(sols) != expected:
@@ -139,25 +155,31 @@ def ik_planar_2r(rng, case):
                  steps, Figure(rb))
 
 
-@register("ik-planar-3r", "Analytic IK of a planar 3R arm", "inverse kinematics", {})
-def ik_planar_3r(rng):
+@register("ik-planar-3r", "Analytic IK of a planar 3R arm", "inverse kinematics", {"case": CASE_OPTION})
+def ik_planar_3r(rng, case):
     """(θ1, θ2, θ3) for a tool pose (x, y, φ): wrist point, then 2R, then θ3 = φ − θ1 − θ2.
 
+    Two solutions, or one (the wrist point on the 2R boundary) or none (beyond it), under one layout.
     θ1 and θ2 come from the 3-4-5 triangle and quarter turns and φ is a quarter turn, so the
     pose is exact and so is the key.
     """
     l = nice_link_lengths(rng, 3)
     rb = planar_3r(*l)
+    phi = float(rng.integers(-1, 3)) * (np.pi / 2)
     q12 = exact_angles(rng, 2)
     if abs(np.sin(q12[1])) < 0.5:
         raise IllPosed("near the boundary")
-    phi = float(rng.integers(-1, 3)) * (np.pi / 2)
-    q = np.array([q12[0], q12[1], ref.wrap_angle(phi - q12[0] - q12[1])])
-    Tq = ref.fk_dh(rb.chain, q)
-    x, y = exact_point(Tq[0, 3]), exact_point(Tq[1, 3])
+    case = _case(rng, case)  # drawn after the redraws of a two-solution target, so the shares hold
+    if case == "two":
+        q = np.array([q12[0], q12[1], ref.wrap_angle(phi - q12[0] - q12[1])])
+        Tq = ref.fk_dh(rb.chain, q)
+        x, y = exact_point(Tq[0, 3]), exact_point(Tq[1, 3])
+    else:  # the wrist point on the boundary of (or beyond) the 2R sub-arm's reach, the tool l3 further along φ
+        xw, yw = _planar_target(rng, l[:2], case, float(rng.choice([0.25, 0.5, 1.0])))
+        x, y = exact_point(xw + l[2] * np.cos(phi)), exact_point(yw + l[2] * np.sin(phi))
     sols = ref.ik_planar_3r(*l, x, y, phi)
-    if len(sols) != 2:
-        raise IllPosed("not two branches")
+    if len(sols) != {"two": 2, "one": 1, "none": 0}[case]:
+        raise IllPosed("the target is not of the case asked")
     T = np.eye(4)
     T[:3, :3] = np.round(ref.exp_rotation([0, 0, 1], phi), 12) + 0.0
     T[:2, 3] = [x, y]
@@ -169,16 +191,30 @@ def ik_planar_3r(rng):
                  Figure(rb))
 
 
+#: The share of ``ik-spherical-wrist`` variants (``case="any"``) whose pose is out of reach.
+UNREACHABLE_SHARE = 0.2
+
+
+def _beyond_reach(rng, chain) -> np.ndarray:
+    """An exact point farther from the base than :func:`reach_bound`: no joint values reach it."""
+    c, s_ = (float(v) for v in EXACT_DIRECTIONS[rng.integers(len(EXACT_DIRECTIONS))])
+    r = np.ceil(reach_bound(chain) * 4) / 4 + float(rng.choice([0.25, 0.5]))
+    return np.array([exact_point(r * c), exact_point(r * s_), 0.0])
+
+
 @register("ik-spherical-wrist", "All IK solutions of a 6R arm with a spherical wrist", "inverse kinematics",
           {"robot": Option("puma-560", ("puma-560", "random")),
            "convention": Option("auto", ("auto", "standard", "modified"),
-                                help="the DH convention of the table shown (auto: the PUMA's own modified table, standard for random arms)")})
-def ik_spherical_wrist(rng, robot, convention):
+                                help="the DH convention of the table shown (auto: the PUMA's own modified table, standard for random arms)"),
+           "case": Option("any", ("any", "reachable", "none"),
+                          help="any (a reachable pose, or one out of reach in a fifth of the variants), always reachable, or none")})
+def ik_spherical_wrist(rng, robot, convention, case):
     """Kinematic decoupling / Pieper: the wrist centre gives θ1..θ3, then two wrist solutions each (up to 8).
 
     The target is the pose at quarter-turn joint values (θ5 = ±90°), so every entry of it is exact;
     the key is checked against a many-start numerical search, so it lists every solution, once.
     """
+    case = {"any": "any", "reachable": "two"}.get(case, case)
     if robot == "puma-560":
         rb = with_convention(named_robot("puma-560"), convention)
     else:
@@ -207,7 +243,15 @@ def ik_spherical_wrist(rng, robot, convention):
     S, M = rb.screws_space(), rb.M
     for sol in sols:
         require_conditioned(ref.jacobian_space(S, sol), "a solution (a singular target pose)")
-    key = np.array(sols).T
+    # Decided once the reachable pose passed (so redraws do not tilt the share): the same orientation, the tool
+    # beyond any place the arm reaches.
+    if (rng.random() < UNREACHABLE_SHARE) if case == "any" else case == "none":
+        T_shown[:3, 3] = _beyond_reach(rng, rb.chain)
+        T = ref.project_to_se3(T_shown)
+        sols = ref.ik_spherical_wrist(rb.chain, T)
+        if sols:
+            raise ValueError(f"ik-spherical-wrist: a target beyond {reach_bound(rb.chain):g} has solutions (the reach bound is wrong)")
+    key = np.array(sols, dtype=float).T.reshape(6, len(sols))
     flaw = check_solution_set(key, S, M, T, [True] * 6, np.random.default_rng(int(rng.integers(2 ** 32))))
     if flaw:
         raise IllPosed(f"analytic key: {flaw}")

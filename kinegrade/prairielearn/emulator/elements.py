@@ -90,6 +90,8 @@ def from_json(v):
 def typed(a):
     """What a student types for ``a``: a number, or Python's nested lists."""
     a = np.asarray(a, dtype=float)
+    if a.size == 0:
+        return "none"  # an empty solution set
     if a.shape == (1, 1):
         v = float(a[0, 0])
         return str(int(v)) if v.is_integer() and abs(v) < 1e15 else repr(v)
