@@ -1,11 +1,12 @@
-"""A whole course at class scale: assign, grade, exam, keys and PrairieLearn export for N students, in one run.
+"""A whole course at class scale: assign, grade, exam, handouts, keys and PrairieLearn export for N students, in one run.
 
     python benchmarks/bench_course.py [--students 300] [--plain 20] [--jobs 2]
 
 The shipped ``jacobians`` spec (3 problems) with its own course secret. Anchors, measured in the
 same run: plain nbclient executing the same solution notebooks one at a time (a fresh kernel each,
 no sandbox), on ``--plain`` of them, per notebook. Ratios are kinegrade's wall time over what plain
-nbclient would take for all N notebooks one by one. Bars (issue 17): assign ≤ 0.15×, grade ≤ 0.25×.
+nbclient would take for all N notebooks one by one. Bars (issue 17): assign ≤ 0.15×, grade ≤ 0.25×;
+(issue 27) handouts (Markdown, LaTeX and PDF) ≤ 0.4 s and keys ≤ 0.2 s a student.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import nbformat
 from nbclient import NotebookClient
 
 from kinegrade.documents.exam import write_exam
+from kinegrade.documents.handout import write_handouts
 from kinegrade.documents.keys import write_keys
 from kinegrade.notebooks.assign import assign
 from kinegrade.notebooks.batch import grade_notebooks
@@ -80,6 +82,10 @@ def main():
         write_exam(spec, 3, base / "exam")
         exam = time.perf_counter() - t0
         t0 = time.perf_counter()
+        h = write_handouts(spec, roster, base / "handouts", jobs=args.jobs)
+        handouts = time.perf_counter() - t0
+        assert h["pdf"], h["message"]
+        t0 = time.perf_counter()
         write_keys(spec, roster, base / "keys")
         keys = time.perf_counter() - t0
         t0 = time.perf_counter()
@@ -95,9 +101,11 @@ def main():
     bars = {0: "≤ 0.15", 1: "≤ 0.25"}
     for k, (label, t) in enumerate(rows):
         print(f"{label:48s}{t:9.1f}{t / n:13.3f}{n / t:12.1f}{t / (plain * n):9.2f}×{bars[k]:>8s}")
-    for label, t, per in (("exam, 3 versions with keys (LaTeX and PDF)", exam, None), (f"keys, {n} students (HTML, Markdown, LaTeX)", keys, n),
-                          ("PrairieLearn export (3 questions and the runtime)", export, None)):
-        print(f"{label:48s}{t:9.1f}" + (f"{t / per:13.3f}" if per else f"{'–':>13s}"))
+    for label, t, per, bar in (("exam, 3 versions with keys (LaTeX and PDF)", exam, None, ""),
+                               (f"handouts, {n} students (Markdown, LaTeX, PDF)", handouts, n, "≤ 0.4 s"),
+                               (f"keys, {n} students (HTML, Markdown, LaTeX)", keys, n, "≤ 0.2 s"),
+                               ("PrairieLearn export (3 questions and the runtime)", export, None, "")):
+        print(f"{label:48s}{t:9.1f}" + (f"{t / per:13.3f}{n / t:12.1f}{'':>10s}{bar:>9s}" if per else f"{'–':>13s}"))
 
 
 if __name__ == "__main__":

@@ -72,8 +72,8 @@ def test_versions_differ_and_are_mapped_to_seeds(tmp_path):
     seeds = {(r["version"], r["id"]): r["seed"] for r in rows}
     assert all(seeds[("1", p.id)] != seeds[("2", p.id)] for p in spec.problems)
     assert (out / "version-1" / "exam.tex").read_text() != (out / "version-2" / "exam.tex").read_text()
-    assert "[page=2," in (out / "version-1" / "exam.tex").read_text() and "{figures.pdf}" in (out / "version-1" / "exam.tex").read_text()
-    assert (out / "version-2" / "figures.pdf").read_bytes() != (out / "version-1" / "figures.pdf").read_bytes()
+    figures = [(out / f"version-{v}" / "exam.tex").read_text().split("\\begin{tikzpicture}")[1:] for v in (1, 2)]
+    assert len(figures[0]) == len(figures[1]) == 2 and figures[0] != figures[1]  # each version draws its own robots
 
 
 @pytest.mark.xdist_group("exam-pdf")  # the module's exam fixture, built once
@@ -84,7 +84,7 @@ def test_answer_boxes_are_shaped_like_the_answer(exam):
     n, m = inst.part("J_s").answer.shape
     section = tex.split("Problem 10:")[1].split("Problem 11:")[0]
     grid = section.split("\\begin{tabular}")[1].split("\\end{tabular}")[0]
-    assert grid.count("\\\\[0.3cm]") == n and grid.split("\n")[0].count("p{") == m
+    assert grid.count("\\\\[0.25cm]") == n and grid.split("\n")[0].count("p{") == m
 
 
 def test_markdown_to_latex():
@@ -177,8 +177,8 @@ def test_the_text_layer_reads_as_printed(exam, name):
     assert len(printed) > 40 and all(round(x, 1) == x for x in printed)  # at most one decimal
     fonts = subprocess.run(["pdffonts", str(pdf)], capture_output=True, text=True, check=True).stdout
     assert "Type 3" not in fonts and ("Type 1" in fonts or "TrueType" in fonts)  # vector fonts, figures included
-    figure_fonts = [line.split()[0].split("+")[-1] for line in fonts.splitlines() if "DejaVu" in line]
-    assert figure_fonts and len(figure_fonts) == len(set(figure_fonts))  # embedded once, not once per figure page
+    assert "DejaVu" not in fonts and "LMMono" in fonts  # figures drawn in the document (TikZ), in its own fonts
+    assert text.count(" at home") + text.count("at the given joint values") >= 20  # each figure's title, as text
 
 
 @pytest.mark.xdist_group("exam-pdf")  # the module's exam fixture, built once
@@ -194,8 +194,25 @@ def test_each_part_label_sits_on_the_page_of_its_answer_box(exam):
             assert heads, (tag, page[:300])
     assert seen == slots
     tex = (out / "version-1" / "exam.tex").read_text()
-    assert "\\newpage" not in tex.split("\\end{titlepage}")[1]  # problems flow by default (a midterm)
-    assert "\\vspace{5cm}" in tex and "\\vspace{2.5cm}" in tex  # working space sized by each answer
+    assert "\\newpage" not in tex.split("\\section*", 1)[1]  # problems flow by default (a midterm)
+    assert "\\vspace{4cm}" in tex and "\\rule{0pt}{4cm}" in tex and "\\rule{0pt}{2cm}" in tex  # sized by each answer
+
+
+@pytest.mark.xdist_group("exam-pdf")  # the module's exam fixture, built once
+def test_the_demo_exam_reads_as_pages_a_course_would_hand_out(exam):
+    """Issue 27: the cover fits its page, page numbers are unique, a statement is kept with its first part,
+    and every problem type fits in under 30 pages."""
+    spec, out, _ = exam
+    pages = [p for p in _pages(out / "version-1" / "exam.pdf") if p.strip()]
+    assert len(pages) < 30, len(pages)
+    assert "Total" in pages[0] and "Give numbers to at least three significant figures" in pages[0]  # the whole cover
+    assert "Problem 1:" in pages[1]
+    numbers = [int(p.strip().splitlines()[-1]) for p in pages[1:]]
+    assert numbers == list(range(2, len(pages) + 1))  # the cover is page 1, unnumbered; no number twice
+    for k, inst in enumerate(exam_instances(spec, 1), 1):
+        page = next(p for p in pages if f"Problem {k}:" in p)
+        first = f"{k}(a)" if len(inst.parts) > 1 else f"{k}"
+        assert f"Answer {first}" in page, (k, "the statement is on a page without its first part")
 
 
 def test_points_split_into_printable_amounts():
@@ -216,7 +233,7 @@ def test_page_breaks_and_working_space_are_the_spec_s_to_choose(tmp_path):
                                                                          {"type": "poe-fk"}]}
     r = write_exam(spec_from_dict(base | {"paper": {"page_break": "problem", "working_space": 3}}), 1, tmp_path / "a")
     tex = (tmp_path / "a" / "version-1" / "exam.tex").read_text()
-    assert tex.count("\\newpage") == 1 and "\\vspace{7cm}" in tex and "\\vspace{3cm}" in tex
+    assert tex.split("\\section*", 1)[1].count("\\newpage") == 1 and "\\rule{0pt}{7cm}" in tex and "{3cm}" in tex
     pages = _pages(tmp_path / "a" / "version-1" / "exam.pdf")
     assert r["pdf"] and [i for i, p in enumerate(pages) if "Problem 2:" in p] != [i for i, p in enumerate(pages) if "Problem 1:" in p]
     for bad, said in [({"page_break": "part"}, "paper.page_break"), ({"working_space": "lots"}, "paper.working_space"),
@@ -248,10 +265,8 @@ def test_handouts_are_per_student_without_answers(tmp_path, capsys):
                         if abs(x) > 0.1 and not float(x).is_integer():
                             assert latex_number(x) not in md and latex_number(x) not in text, (sid, inst.type, x)
         assert "figures/" in md and all((tmp_path / "h" / f).is_file() for f in re.findall(r"\((figures/[^)]+)\)", md))
-        assert text.count("J1: revolute") == 3  # each problem's figure, from the student's figures/<id>.pdf
-        fonts = subprocess.run(["pdffonts", str(tmp_path / "h" / f"{sid}.pdf")], capture_output=True, text=True).stdout
-        figure_fonts = [line.split()[0].split("+")[-1] for line in fonts.splitlines() if "DejaVu" in line]
-        assert figure_fonts and len(figure_fonts) == len(set(figure_fonts))
+        assert text.count("J1: revolute") == 3  # each problem's figure, drawn in the document
+        assert all(f.endswith(".svg") for f in re.findall(r"\((figures/[^)]+)\)", md))  # the Markdown's own pictures
     assert (tmp_path / "h" / "ada.md").read_text() != (tmp_path / "h" / "grace.md").read_text()
     assert main(["handout", str(spec_path), "--out", str(tmp_path / "s"), "--no-pdf"]) == 0
     assert (tmp_path / "s" / "sample-student.md").is_file() and not (tmp_path / "s" / "sample-student.pdf").exists()
@@ -288,3 +303,44 @@ def test_a_document_states_the_conventions_once_not_under_every_problem(tmp_path
     assert CONVENTION_NOTE not in problem_set and problem_set.count("angular part first") == 1
     latex = key_latex(spec, "sample-student", instances)  # the exam's layout: the cover says it
     assert latex.count("angular part first") == 1 and "angular part first" in CONVENTIONS
+
+
+def test_a_class_s_handouts_share_one_compiled_preamble_and_build_the_same_bytes_again(tmp_path, monkeypatch):
+    """Issue 27 (class scale): one pdfTeX format for the class, one pdflatex run a student; latexmk where no format."""
+    import kinegrade.documents.pdf as pdf
+    from kinegrade.documents.handout import write_handouts
+
+    spec = spec_from_dict({"title": "Scale", "secret": "scale-secret-1", "problems": [{"type": "jacobian-space"}]})
+    made = []
+    real = pdf._format
+    monkeypatch.setattr(pdf, "_format", lambda preamble, where: made.append(where) or real(preamble, where))
+    for run in ("one", "two"):
+        assert write_handouts(spec, ["ada", "grace"], tmp_path / run)["pdf"]
+    assert len(made) == 2  # once per run, for both students
+    for sid in ("ada", "grace"):
+        assert (tmp_path / "one" / f"{sid}.pdf").read_bytes() == (tmp_path / "two" / f"{sid}.pdf").read_bytes()
+        assert not (tmp_path / "one" / f"{sid}.aux").exists() and not (tmp_path / "one" / f"{sid}.log").exists()
+    which = shutil.which
+    monkeypatch.setattr(pdf.shutil, "which", lambda name: None if name == "pdftex" else which(name))
+    assert write_handouts(spec, ["ada"], tmp_path / "latexmk")["pdf"]  # no pdftex: latexmk, a document at a time
+    assert "Answer 1" in _pdf_text(tmp_path / "latexmk" / "ada.pdf")
+
+
+def test_html_keys_show_script_letters_and_primes_as_chromium_draws_them_and_print_wide_steps_whole(tmp_path):
+    """Issue 27: 𝒱′ read as V́ (mathvariant="script" is drawn upright, and a prime in a superscript is raised twice);
+    a 4×4 and a 6×6 matrix side by side in one display were cut at the printed page's edge."""
+    from kinegrade.documents.keys import key_html
+    from kinegrade.render.html import display_pieces, mathml
+
+    assert "<mi>𝒱&#x02032;</mi>" in mathml(r"\mathcal V'") and "mathvariant" not in mathml(r"[\mathcal V'] + \mathcal{B}_b")
+    spec = spec_from_dict({"title": "Wide", "secret": "wide-secret-1",
+                           "problems": [{"type": "jacobian-space", "options": {"n": 6, "robot": "general"}}, {"type": "twist-matrix"}]})
+    from kinegrade.problems.spec import instances_for
+
+    instances = instances_for(spec, "ada")
+    page = key_html(spec, "ada", instances)
+    assert 'mathvariant="script"' not in page and "𝒱&#x02032;" in page
+    wide = next(s for s in instances[0].steps if "Ad" in s.latex)
+    assert len(display_pieces(wide.latex)) == 2  # T_k and [Ad_T] are blocks of their own, stacked when printed
+    css = page.split("<style>")[1].split("</style>")[0]
+    assert "@media print" in css and ".answer,math[display=block]{overflow:visible}" in css

@@ -1,7 +1,7 @@
 """Printable exams (from student views only) and their LaTeX/PDF answer keys.
 
     kinegrade exam SPEC --versions N --out DIR
-        DIR/version-<k>/exam.tex, exam.pdf, key.tex, key.pdf, figures.pdf (a page per figure); DIR/versions.csv
+        DIR/version-<k>/exam.tex, exam.pdf, key.tex, key.pdf (figures drawn in TikZ, inside); DIR/versions.csv
 
 Exam versions have their own seeds (``exam_instances``), apart from the students' homework
 variants. The exam document is built from :class:`~kinegrade.problems.instance.StudentView`
@@ -12,13 +12,11 @@ from __future__ import annotations
 
 import csv
 import io
-import os
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from ..files import atomic_write
 from ..progress import Progress
-from ..render.figures.mpl import render_pages
+from ..render.figures.tikz import render_tikz
 from ..problems.instance import KeyView, StudentView
 from ..problems.model import Kind
 from ..problems.spec import Spec, exam_instances
@@ -26,7 +24,7 @@ from ..render.answers import answer_latex
 from ..render.latex import fit, inline_latex, markdown_latex, steps_latex, text
 from ..render.sheet import CONVENTIONS, points_text, problem_sheet
 from ..templating import render
-from .pdf import build_pdf
+from .pdf import build_pdfs
 
 INSTRUCTIONS = ("Show your working in the space under each part and write your final answer in its box. "
                 "Give numbers to at least three significant figures.")
@@ -39,40 +37,62 @@ def working_space(slot, cm=None) -> float:
     --------
     >>> from kinegrade.problems.instance import Kind, Slot, Tolerance
     >>> working_space(Slot("T", "", Kind.MATRIX, 4, 4, 1.0, Tolerance())), working_space(Slot("c", "", Kind.CHOICE, 1, 1, 1.0, Tolerance()))
-    (5.0, 0.0)
+    (4.0, 0.0)
     """
     if cm is not None:
         return float(cm)
     if slot.kind == Kind.CHOICE:
         return 0.0
     if slot.kind == Kind.COUNT:
-        return 1.5
+        return 1.0
     if slot.kind.is_number or (slot.rows, slot.columns) == (1, 1):
-        return 2.5
+        return 2.0
     if slot.columns == 1:
-        return 3.5
-    return 5.0
+        return 3.0
+    return 4.0
+
+
+#: Text width (cm) of the A4 page with 2 cm margins, and the share of it a box beside the working space may take.
+TEXT_WIDTH, SIDE_SHARE = 17.0, 0.44
+#: Boxes with at most this many columns sit beside the working space (the part's height is the larger of the two).
+SIDE_COLUMNS = 4
+
+
+def box_columns(slot) -> int:
+    """Columns of a part's box: a set's box has room for the largest set of its type, whatever this variant's count."""
+    if slot.kind.is_number or (slot.rows, slot.columns) == (1, 1):
+        return 1
+    if slot.kind == Kind.JOINT_ANGLE_SET:
+        return 2 if slot.rows <= 3 else 8
+    return slot.columns
+
+
+def beside(slot) -> bool:
+    """Whether the box sits to the right of the working space (narrow boxes) rather than below it."""
+    return box_columns(slot) <= SIDE_COLUMNS
 
 
 def answer_box(slot, tag: str = "") -> str:
-    """An empty box shaped like the answer (one cell per entry; a line for a number), headed "Answer ``tag``"."""
+    """An empty box shaped like the answer (one cell per entry; a line for a number), headed "Answer ``tag``".
+
+    Sized to fit beside the working space when :func:`beside`, else the text width.
+    """
     head = r"{\footnotesize\sffamily Answer %s}\\[2pt]" % tag
+    room = TEXT_WIDTH * (SIDE_SHARE if beside(slot) else 1.0) - 1.0
     if slot.kind.is_number or (slot.rows, slot.columns) == (1, 1):
-        return head + r"\fbox{\rule{0pt}{0.9cm}\rule{5cm}{0pt}}"
-    n, m = slot.rows, slot.columns
-    if slot.kind == Kind.JOINT_ANGLE_SET:
-        m = 2 if n <= 3 else 8  # room for every solution there can be, whatever this variant's count
-    width = min(1.7, (15.5 - 0.45 * m) / m)  # cells plus their padding fit the 17 cm text width
-    row = " & ".join([""] * m) + r" \\[0.3cm] \hline"
+        return head + r"\fbox{\rule{0pt}{0.9cm}\rule{%.2fcm}{0pt}}" % min(5.0, room)
+    n, m = slot.rows, box_columns(slot)
+    width = min(1.7, (room - 0.45 * m) / m)  # cells plus their padding fit the room
+    row = " & ".join([""] * m) + r" \\[0.25cm] \hline"
     return (head + "\n\\begin{tabular}{|" + ("p{%.2fcm}|" % width) * m + "}\\hline\n" + "\n".join([row] * n) +
             "\n\\end{tabular}")
 
 
-def _part(sheet, part, body, space=0.0) -> dict:
+def _part(sheet, part, body, space=0.0, side=False) -> dict:
     return {"tag": sheet.label(part), "points": part.points, "prompt": inline_latex(part.body),
             "graded": text(f"graded {part.graded}") if part.graded else "",
             "choices": [{"number": c.number, "text": text(c.text)} for c in part.choices], "body": body,
-            "space": f"{space:g}cm" if space else ""}
+            "space": f"{space:g}cm" if space else "", "side": side}
 
 
 def _problem(sheet, figure, parts, steps="") -> dict:
@@ -84,13 +104,13 @@ def _problem(sheet, figure, parts, steps="") -> dict:
 def exam_problem(view: StudentView, number: int, title: str, figure: dict | None, space=None, policy=None) -> dict:
     """One exam problem's data for the template: statement, figure, working space and answer boxes; no key.
 
-    ``figure``: its page in a PDF of figures, ``{"file": ..., "page": ...}`` (see :func:`figure_pages`).
+    ``figure``: the figure drawn, ``{"tikz": ...}`` (see :func:`figure_sources`), or None.
     ``space``: cm of working space before each box (None: sized by each answer).
     """
     if not isinstance(view, StudentView):
         raise TypeError("exam_problem takes a StudentView: the exam is built from the student view only")
     sheet = problem_sheet(view, number, title, policy, conventions_stated=True)
-    return _problem(sheet, figure, [_part(sheet, p, answer_box(p.slot, sheet.label(p)), working_space(p.slot, space))
+    return _problem(sheet, figure, [_part(sheet, p, answer_box(p.slot, sheet.label(p)), working_space(p.slot, space), beside(p.slot))
                                     for p in sheet.parts])
 
 
@@ -101,31 +121,25 @@ def key_problem(kv: KeyView, number: int, title: str, figure: dict | None, polic
     return _problem(sheet, figure, parts, steps_latex(sheet.steps))
 
 
-def figure_pages(figures, path: Path, root: Path) -> dict:
-    """Write the figures that are not None to ``path``, a PDF with a page each; return where each is.
+def figure_sources(figures) -> dict:
+    """Problem number (from 1) -> ``{"tikz": source}`` for each figure that is not None (one per problem, in order).
 
-    ``figures`` is one per problem (None: no figure); the result maps problem numbers (from 1)
-    to ``{"file": <path from root, the LaTeX file's folder>, "page": n}``. One PDF embeds each
-    font once for all its figures.
+    The figures are drawn in the document (TikZ, its own fonts): nothing to write beside it.
     """
-    drawn = {k: f for k, f in enumerate(figures, 1) if f is not None}
-    if drawn:
-        atomic_write(path, render_pages(drawn.values()))
-    return {k: {"file": path.relative_to(root).as_posix(), "page": n} for n, k in enumerate(drawn, 1)}
+    return {k: {"tikz": render_tikz(f)} for k, f in enumerate(figures, 1) if f is not None}
 
 
 def document_latex(spec: Spec, problems: list, heading: str, key: bool, total: float, cover: bool = True) -> str:
     """The whole document: a cover page (name, ID, points per problem), then the problems.
 
     Problems flow from page to page (``spec.paper["page_break"] == "none"``) or each starts a
-    new page (``"problem"``); a part's label, working space and box never split across pages.
-    Each PDF of figures is opened once at the start, so its fonts are embedded once, not per page.
+    new page (``"problem"``); a part's label, working space and box never split across pages, and a
+    statement is kept with its first part.
     """
-    figure_files = sorted({p["figure"]["file"] for p in problems if p["figure"]})
     return render("latex", "exam/document.tex.j2", title=text(spec.title), course=text(spec.course), heading=text(heading),
                   key=key, problems=problems, total=points_text(total), conventions=inline_latex(CONVENTIONS),
                   instructions=INSTRUCTIONS,
-                  page_break=spec.paper["page_break"] == "problem", cover=cover, figure_files=figure_files)
+                  page_break=spec.paper["page_break"] == "problem", cover=cover)
 
 
 def space_asked(spec: Spec, k: int):
@@ -139,20 +153,19 @@ def space_asked(spec: Spec, k: int):
 def write_exam(spec: Spec, versions: int, out_dir, pdf=True, progress=False, jobs: int | None = None) -> dict:
     """Exam versions with answer keys, and versions.csv mapping version to seeds (``progress``: a bar on stderr).
 
-    Each document's PDF is built (latexmk, ``jobs`` at a time; default: the cores, at most 4)
-    while the next version is drawn and written; the files do not depend on the order.
+    The documents are written, then built to PDF ``jobs`` at a time (default: the cores, at most 4), their
+    shared preamble compiled once (:func:`~kinegrade.documents.pdf.build_pdfs`).
     """
     if versions < 1:
         raise ValueError(f"--versions: expected a positive integer; got {versions}")
     out = Path(out_dir)
-    rows, messages, overfull, builds = [], [], [], []
-    with Progress("exam", versions * (4 if pdf else 2), progress) as bar, \
-            ThreadPoolExecutor(max_workers=jobs or min(4, os.cpu_count() or 1)) as pool:
+    rows, texs = [], []
+    with Progress("exam", versions * (4 if pdf else 2), progress) as bar:
         for v in range(1, versions + 1):
             label = f"version-{v}"
             instances = exam_instances(spec, v)
             vdir = out / label
-            figures = figure_pages([i.figure for i in instances], vdir / "figures.pdf", vdir)
+            figures = figure_sources([i.student_view().figure for i in instances])
             for k, inst in enumerate(instances, 1):
                 rows.append({"version": v, "problem": k, "id": spec.problems[k - 1].id, "type": inst.type, "seed": inst.seed})
             exam = [exam_problem(i.student_view(), k, p.title, figures.get(k), space_asked(spec, k - 1), p.grading)
@@ -163,14 +176,11 @@ def write_exam(spec: Spec, versions: int, out_dir, pdf=True, progress=False, job
                 tex = vdir / f"{name}.tex"
                 total = sum(i.points for i in instances)
                 atomic_write(tex, document_latex(spec, problems, f"{'Answer key, ' if is_key else ''}version {v}", is_key, total))
-                if pdf:
-                    builds.append((f"{label}/{name}", pool.submit(build_pdf, tex)))
+                texs.append((f"{label}/{name}", tex))
                 bar.step()
-        for where, future in builds:  # in the order written; a LaTeX error is raised here
-            built = future.result()
-            messages.append(built.message)
-            overfull += [f"{where}: {o}" for o in built.overfull]
-            bar.step()
+        built = build_pdfs([t for _, t in texs], jobs, on_done=bar.step) if pdf else []  # a LaTeX error is raised here
+    messages = [b.message for b in built]
+    overfull = [f"{where}: {o}" for (where, _), b in zip(texs, built) for o in b.overfull]
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=["version", "problem", "id", "type", "seed"])
     w.writeheader()

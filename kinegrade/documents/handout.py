@@ -1,8 +1,8 @@
 """Student handouts: each student's variants with room to work, and no answer (PDF and Markdown).
 
     kinegrade handout SPEC [--roster ROSTER.csv] --out DIR
-        DIR/<student>.pdf, <student>.tex, <student>.md, DIR/figures/ (PNGs, and <student>.pdf a page
-        per figure); one sample variant without a roster
+        DIR/<student>.pdf, <student>.tex, <student>.md, DIR/figures/ (the Markdown's SVGs; the PDF draws
+        its figures itself); one sample variant without a roster
 
 Built from :class:`~kinegrade.problems.instance.StudentView` objects only: statements, figures,
 given data and answer space. The sample variant is the one ``kinegrade key`` writes without a
@@ -11,21 +11,19 @@ roster, so a handout and its key match.
 
 from __future__ import annotations
 
-import os
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from ..files import atomic_write
 from ..progress import Progress
-from ..render.figures.mpl import render as render_figure
+from ..render.figures.svg import render_svg
 from ..problems.instance import StudentView
 from ..problems.spec import Spec, instances_for
 from ..render.markdown import inline_markdown, markdown_text
 from ..render.sheet import CONVENTIONS, problem_sheet
 from ..templating import render
-from .exam import document_latex, exam_problem, figure_pages, space_asked
+from .exam import document_latex, exam_problem, figure_sources, space_asked
 from .keys import SAMPLE
-from .pdf import build_pdf
+from .pdf import build_pdfs
 
 
 def handout_markdown(spec: Spec, student: str, views, figures: dict) -> str:
@@ -52,13 +50,13 @@ def write_handouts(spec: Spec, students, out_dir, pdf: bool = True, jobs: int | 
     with Progress("handout", len(students) * (2 if pdf else 1), progress) as bar:
         for sid in students:
             views = [i.student_view() for i in instances_for(spec, sid)]
-            pngs = {}
-            for k, view in enumerate(views, 1):
+            images = {}
+            for k, view in enumerate(views, 1):  # SVG for the Markdown (the PDF draws its own, in TikZ)
                 if view.figure is not None:
-                    pngs[k] = f"figures/{sid}-{k}.png"
-                    atomic_write(out / pngs[k], render_figure(view.figure, "png"))
-            pdfs = figure_pages([v.figure for v in views], out / "figures" / f"{sid}.pdf", out)
-            atomic_write(out / f"{sid}.md", handout_markdown(spec, sid, views, pngs))
+                    images[k] = f"figures/{sid}-{k}.svg"
+                    atomic_write(out / images[k], render_svg(view.figure))
+            pdfs = figure_sources([v.figure for v in views])
+            atomic_write(out / f"{sid}.md", handout_markdown(spec, sid, views, images))
             problems = [exam_problem(v, k, p.title, pdfs.get(k), space_asked(spec, k - 1), p.grading)
                         for k, (v, p) in enumerate(zip(views, spec.problems), 1)]
             tex = out / f"{sid}.tex"
@@ -66,10 +64,7 @@ def write_handouts(spec: Spec, students, out_dir, pdf: bool = True, jobs: int | 
             texs.append(tex)
             bar.step()
         if pdf:
-            with ThreadPoolExecutor(max_workers=jobs or min(4, os.cpu_count() or 1)) as pool:
-                for r in pool.map(build_pdf, texs):
-                    messages.append(r.message)
-                    bar.step()
+            messages = [r.message for r in build_pdfs(texs, jobs, on_done=bar.step)]
     built = pdf and bool(messages) and all(m == "ok" for m in messages)
     return {"out": out, "handouts": len(students), "pdf": built, "message": next((m for m in messages if m != "ok"), "ok")}
 

@@ -21,7 +21,7 @@ from ..render.html import escape, inline_html, markdown_html, mathml, steps_html
 from ..render.markdown import inline_markdown
 from ..render.sheet import CONVENTIONS, problem_sheet
 from ..templating import render
-from .exam import document_latex, key_problem
+from .exam import document_latex, figure_sources, key_problem
 from .problemset import instance_markdown
 
 SAMPLE = "sample-student"
@@ -58,7 +58,8 @@ def key_markdown(spec: Spec, student: str, instances) -> str:
 
 
 def key_latex(spec: Spec, student: str, instances) -> str:
-    problems = [key_problem(i.key_view(), k, p.title, None, p.grading) for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
+    figures = figure_sources([i.student_view().figure for i in instances])
+    problems = [key_problem(i.key_view(), k, p.title, figures.get(k), p.grading) for k, (i, p) in enumerate(zip(instances, spec.problems), 1)]
     return document_latex(spec, problems, f"Answer key for {student}", True, sum(i.points for i in instances))
 
 

@@ -9,9 +9,13 @@ becomes markup.
 from __future__ import annotations
 
 import html
+import re
 from functools import lru_cache
 
 from ..problems.text import BlockKind, SpanKind, blocks, spans
+from .plain import MATHCAL, script_letter
+
+_PRIMED = re.compile(r"<msup><mi>([^<]{1,2})</mi><mi>&#x02032;</mi></msup>")
 
 
 def escape(text) -> str:
@@ -41,9 +45,11 @@ def mathml(tex: str, display: bool = False) -> str:
     """
     from latex2mathml.converter import convert
 
-    body = tex.replace(r"\,", " ").replace(r"\quad", r"\;\;")
+    # Script letters as their Unicode characters (Chromium draws mathvariant="script" upright), and a prime on a
+    # letter as one <mi> (a prime in a superscript is raised twice, and read as an accent: 𝒱′ looked like V́).
+    body = MATHCAL.sub(lambda m: script_letter(m.group(1)), tex.replace(r"\,", " ").replace(r"\quad", r"\;\;"))
     try:
-        return allowed_mathml(convert(body, display="block" if display else "inline"))
+        return allowed_mathml(_PRIMED.sub(r"<mi>\1&#x02032;</mi>", convert(body, display="block" if display else "inline")))
     except ValueError:
         return f"<code>{escape(tex)}</code>"
 
@@ -188,7 +194,44 @@ def markdown_html(md: str, math=mathjax, table_attrs: str = PL_TABLE) -> str:
     return "\n".join(out)
 
 
+_SEPARATOR = re.compile(r",?\\(?:quad|qquad|;|\ )\s*")
+
+
+def display_pieces(tex: str) -> list:
+    r"""A display's top-level pieces, split where it separates them (``,\ ``, ``\quad``) outside braces and
+    environments: "T = [4×4], [Ad_T] = [6×6]" is two pieces, each of which fits a printed page.
+
+    Examples
+    --------
+    >>> display_pieces(r"a = 1,\ b = \begin{bmatrix} 1 & 2 \end{bmatrix}")
+    ['a = 1', 'b = \\begin{bmatrix} 1 & 2 \\end{bmatrix}']
+    >>> display_pieces(r"x_{a,\ b} = 1")
+    ['x_{a,\\ b} = 1']
+    """
+    pieces, depth, start, k = [], 0, 0, 0
+    while k < len(tex):
+        if tex.startswith("\\begin{", k):
+            depth += 1
+        elif tex.startswith("\\end{", k):
+            depth -= 1
+        elif tex[k] == "{" and not tex.startswith("\\{", k - 1):
+            depth += 1
+        elif tex[k] == "}" and tex[k - 1:k] != "\\":
+            depth -= 1
+        m = _SEPARATOR.match(tex, k) if depth == 0 and tex[k] in ",\\" else None
+        if m and m.end() > k and (tex[k] == "," or not tex.startswith("\\\\", k)):
+            if tex[start:k].strip():
+                pieces.append(tex[start:k].strip())
+            start = k = m.end()
+            continue
+        k += 1
+    rest = tex[start:].strip()
+    return pieces + [rest] if rest else pieces
+
+
 def steps_html(steps, math=mathml) -> str:
-    """Worked steps as an ordered list: each title, then its display math."""
-    items = "".join(f"<li>{inline_html(s.title, math)}: {math(s.latex, True)}</li>" for s in steps)
+    """Worked steps as an ordered list: each title, then its display math, a block per top-level piece (they wrap
+    side by side on a wide screen and stack on a printed page, so a 6×6 matrix beside a 4×4 one is never cut)."""
+    items = "".join(f"<li>{inline_html(s.title, math)}: <div class=\"eqs\">{''.join(math(x, True) for x in display_pieces(s.latex))}</div></li>"
+                    for s in steps)
     return f'<ol class="steps">{items}</ol>' if items else ""

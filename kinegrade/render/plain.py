@@ -17,7 +17,14 @@ _SYMBOLS = {
     r"\epsilon": "ε", r"\dagger": "†", r"\det": "det", r"\max": "max", r"\min": "min", r"\times": "×", r"\cdot": "·",
     r"\infty": "∞", r"\Delta": "Δ", r"\|": "‖", r"\;": " ", r"\,": " ", r"\ ": " ", r"\quad": " ",
 }
-_CALLIGRAPHIC = {"V": "𝒱", "B": "ℬ", "F": "ℱ", "S": "𝒮"}
+#: Script capitals Unicode keeps outside the Mathematical Alphanumeric block (its holes there).
+_SCRIPT_HOLES = {"B": "ℬ", "E": "ℰ", "F": "ℱ", "H": "ℋ", "I": "ℐ", "L": "ℒ", "M": "ℳ", "R": "ℛ"}
+MATHCAL = re.compile(r"\\mathcal\s*\{?([A-Z])\}?")
+
+
+def script_letter(c: str) -> str:
+    """The Unicode script capital of ``c`` (what ``\\mathcal`` draws): ``script_letter("V") == "𝒱"``."""
+    return _SCRIPT_HOLES.get(c) or chr(0x1D49C + ord(c) - ord("A"))
 _SUPER = dict(zip("0123456789+-=()ni", "⁰¹²³⁴⁵⁶⁷⁸⁹⁺⁻⁼⁽⁾ⁿⁱ"))
 _SUB = dict(zip("0123456789+-=()aehijklmnoprstuvx", "₀₁₂₃₄₅₆₇₈₉₊₋₌₍₎ₐₑₕᵢⱼₖₗₘₙₒₚᵣₛₜᵤᵥₓ"))
 _GROUP = r"(?:\{([^{}]*)\}|(\\[A-Za-z]+|.))"
@@ -41,7 +48,7 @@ def plain_math(tex: str) -> str:
     ('Jₛ(θ)', 'vₘₐₓ', '[ω; v]')
     """
     s = tex
-    s = re.sub(r"\\mathcal\s*\{?([A-Z])\}?", lambda m: _CALLIGRAPHIC.get(m.group(1), m.group(1)), s)
+    s = MATHCAL.sub(lambda m: script_letter(m.group(1)), s)
     s = re.sub(r"\\(?:mathrm|text|mathbf|operatorname)\s*\{([^{}]*)\}", r"\1", s)
     s = re.sub(r"\\dot\s*\{?(\\[A-Za-z]+|[A-Za-z])\}?", lambda m: _SYMBOLS.get(m.group(1), m.group(1)) + "\u0307", s)
     for k in sorted(_SYMBOLS, key=len, reverse=True):
