@@ -10,7 +10,8 @@ import pytest
 
 from kinegrade.cli import main
 from kinegrade.notebooks import gradescope
-from kinegrade.notebooks.gradescope import autograder_zip, gradescope_config, match_student, write_gradescope
+from kinegrade.notebooks.gradescope import (autograder_zip, gradescope_config, match_student, roster_index, roster_problems,
+                                            write_gradescope)
 from kinegrade.notebooks.results import Status, StudentResult
 from kinegrade.problems.spec import spec_from_dict
 from gradescope_layout import layout as _layout, run as _run
@@ -126,9 +127,14 @@ def test_no_grade_is_invented_when_the_sandbox_or_the_grader_fails(course, monke
 
 def test_users_are_matched_by_the_configured_field():
     roster = ["ada@uni.edu", "S123"]
-    assert match_student([{"email": "x@y"}, {"email": "Ada@Uni.edu"}], roster, "email") == ("ada@uni.edu", ["x@y", "Ada@Uni.edu"])
-    assert match_student([{"sid": "s123", "email": "ada@uni.edu"}], roster, "sid")[0] == "S123"
-    assert match_student([{"name": "Ada"}], roster, "email") == (None, [])
+    ids = roster_index(roster, {}, [], "email")
+    assert match_student([{"email": "x@y"}, {"email": "Ada@Uni.edu"}], ids, "email") == ("ada@uni.edu", ["x@y", "Ada@Uni.edu"])
+    assert match_student([{"sid": "s123", "email": "ada@uni.edu"}], roster_index(roster, {}, [], "id"), "sid")[0] == "S123"
+    assert match_student([{"name": "Ada"}], ids, "email") == (None, [])
+    rows = {"jdoe": {"email": " JDoe@Uni.edu", "SIS User ID": "900123"}, "garcía": {"email": "mg@uni.edu", "SIS User ID": "900124"}}
+    by_email = roster_index(list(rows), rows, ["email", "SIS User ID"], "email")
+    assert match_student([{"email": "jdoe@uni.EDU "}], by_email, "email")[0] == "jdoe"  # the roster's e-mail column
+    assert match_student([{"sid": "900124"}], roster_index(list(rows), rows, ["email", "SIS User ID"], "sid"), "sid")[0] == "garcía"
     with pytest.raises(ValueError, match="--match: expected one of email, sid, id, name"):
         gradescope_config(match="login")
     with pytest.raises(ValueError, match="'name' is a field students can edit.*--allow-name-match"):
@@ -173,3 +179,21 @@ def test_student_text_beside_a_grade_stays_on_one_line():
         assert "\u2028" not in text and not any(line.lstrip("-* ").startswith(("Total 26", "all parts"))
                                                 for line in text.splitlines()), text
     assert "Total 26 of 26 points." in md  # shown, on the note's own line
+
+
+def test_an_ordinary_roster_is_matched_by_its_email_column_and_one_that_cannot_match_is_refused(tmp_path):
+    """Issue 29: --match email compared Gradescope's e-mail with the roster's ids, and every student scored 0."""
+    roster = {"jdoe": {"student": "jdoe", "name": "Jane Doe", "email": "jdoe@uni.edu", "section": "201"},
+              "ann": {"student": "ann", "name": "Ann Lee", "email": "ALee@Uni.edu", "section": "202"}}
+    paths = write_gradescope(SPEC, roster, tmp_path / "out", gradescope_config(), execute_solutions=False)
+    root = _layout(tmp_path, paths, "jdoe", nbformat.writes(_solution(paths, "jdoe")).encode(),
+                   [{"email": "JDoe@uni.edu ", "id": 7, "name": "Jane"}])
+    r, res = _run(root)
+    assert res is not None and res["score"] == 7.0, (r.stdout, r.stderr, res)
+    bad = {"jdoe": {"student": "jdoe", "name": "Jane"}, "ann": {"student": "ann", "name": "Ann"}}
+    with pytest.raises(ValueError, match=r"no e-mail column .* 2 of 2 ids are not e-mail addresses: line 2 \(jdoe\), line 3 \(ann\)"):
+        write_gradescope(SPEC, bad, tmp_path / "bad", gradescope_config(), execute_solutions=False)
+    half = {"jdoe": {"email": "jdoe@uni.edu"}, "ann": {"email": ""}, "bo": {"email": "JDOE@uni.edu"}}
+    assert roster_problems(list(half), half, ["email"], "email") == [
+        "line 3 (ann): no e-mail in the 'email' column", "line 4 (bo): e-mail 'JDOE@uni.edu' is also line 2's (jdoe)"]
+    assert roster_problems(["a"], {}, [], "sid")[0].startswith("the roster has no SIS id column")

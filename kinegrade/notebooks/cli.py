@@ -35,7 +35,9 @@ def register(commands) -> None:
                      group="notebooks")
     assignment(p)
     p.add_argument("--match", default="email", choices=FIELDS,
-                   help="the Gradescope user field that holds the roster's student id (not name: students can edit it)")
+                   help="the Gradescope user field matched to the roster: email (the roster's email column, or ids that "
+                        "are e-mail addresses), sid (its sid / SIS User ID column) or id (the student ids); not name: "
+                        "students can edit it")
     p.add_argument("--allow-name-match", action="store_true",
                    help="allow --match name (refused by default: a student could rename themselves as another)")
     p.add_argument("--visibility", default="visible", choices=VISIBILITY,
@@ -93,7 +95,12 @@ def _gradescope(args):
         print(f"note: {message}")
     print(f"students: {paths['students']} (hand these out; students upload their one .ipynb to Gradescope)")
     print(f"autograder: {paths['autograder']} (upload it as the assignment's autograder; it holds the key)")
-    print(f"Gradescope users are matched to the roster's student ids by their {args.match}.")
+    from .gradescope.matching import match_column
+
+    columns = sorted({c for row in _roster(args).values() for c in row})
+    column = match_column(columns, args.match) if args.match in ("email", "sid") else None
+    print(f"Gradescope users are matched to the roster by their {args.match}"
+          + (f" (the roster's {column!r} column)." if column else " (the roster's student ids)."))
     if not args.allow_weak_sandbox:
         print("note: if Gradescope's container cannot run bubblewrap, runs fail loudly (no score); rebuild with "
               "--allow-weak-sandbox to grade there with the weaker fallback sandbox")

@@ -28,6 +28,7 @@ from pathlib import Path
 
 from ..._layout import FLOORS
 from ...files import atomic_write
+from .matching import roster_problems
 
 #: Gradescope user fields that may hold the roster id.
 FIELDS = ("email", "sid", "id", "name")
@@ -119,6 +120,12 @@ def write_gradescope(spec, roster, out_dir, config: dict, execute_solutions=True
     """Assign the notebooks under ``out_dir`` and write ``out_dir/autograder.zip``; returns the paths."""
     from ..assign import assign
 
+    ids, rows = (list(roster), dict(roster)) if isinstance(roster, dict) else (list(roster), {})
+    columns = sorted({c for row in rows.values() for c in row})
+    problems = roster_problems(ids, rows, columns, config["match"])
+    if problems:  # refused here, not as a 0 for every student on Gradescope
+        raise ValueError(f"--match {config['match']}: this roster cannot be matched to Gradescope's users:\n  "
+                         + "\n  ".join(problems))
     paths = assign(spec, roster, out_dir, execute_solutions=execute_solutions, force=force, progress=progress, jobs=jobs)
     paths["autograder"] = write_autograder(paths["key"], Path(out_dir) / "autograder.zip", config)
     return paths

@@ -27,6 +27,7 @@ from pathlib import Path
 from ...files import atomic_write
 from ..results import Status
 from ..untrusted import clean_text, one_line
+from .matching import match_student, roster_index
 
 MAX_METADATA_BYTES = 1024 ** 2
 
@@ -41,21 +42,6 @@ def _metadata_users(path: Path) -> list:
         return []
     users = data.get("users") if isinstance(data, dict) else None
     return [u for u in users if isinstance(u, dict)] if isinstance(users, list) else []
-
-
-def match_student(users: list, roster, field: str):
-    """(roster id or None, what was looked up): the first user whose ``field`` is a roster id (case ignored)."""
-    by_low = {str(s).lower(): s for s in roster}
-    tried = []
-    for u in users:
-        value = u.get(field)
-        if value is None:
-            continue
-        tried.append(clean_text(str(value), 100))
-        sid = by_low.get(str(value).strip().lower())
-        if sid is not None:
-            return sid, tried
-    return None, tried
 
 
 def find_notebook(submission: Path):
@@ -119,7 +105,9 @@ def run(root) -> int:
         print(f"kinegrade: not graded: {weak_sandbox_error(kind)} (rebuild the zip with --allow-weak-sandbox to accept it)")
         return 2
     users = _metadata_users(root / "submission_metadata.json")
-    sid, tried = match_student(users, key["roster"], config.get("match", "email"))
+    field = config.get("match", "email")
+    index = roster_index(key["roster"], key.get("roster_columns", {}), key.get("roster_fields", []), field)
+    sid, tried = match_student(users, index, field)
     if sid is None:
         looked = ", ".join(tried) or "none given"
         out = _zero(f"Your Gradescope {config.get('match', 'email')} ({looked}) is not on this assignment's roster, so "
