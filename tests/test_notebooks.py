@@ -20,7 +20,7 @@ from kinegrade.notebooks.assign import assign
 from kinegrade.notebooks.batch import grade_notebooks
 from kinegrade.notebooks.sandbox import detect_sandbox
 from kinegrade.notebooks.sandbox.uids import WORK
-from kinegrade.problems.spec import spec_from_dict
+from kinegrade.problems.spec import example_spec_path, spec_from_dict
 
 pytestmark = pytest.mark.xdist_group("sandbox")
 
@@ -347,3 +347,39 @@ def test_assign_in_parallel_writes_the_same_bytes(tmp_path):
     assert all(not c.get("outputs") for c in sol.cells if c.cell_type == "code")  # ran clean in a reused kernel
     with pytest.raises(ValueError, match="--jobs"):
         assign(spec, roster, tmp_path / "three", jobs=0)
+
+
+def test_rosters_take_any_script_report_every_problem_at_once_and_read_canvas_s_export_as_exported(tmp_path, capsys):
+    """Issue 29: garcía was refused though ids may hold letters; errors came one at a time; Canvas's own export
+    failed on its "Points Possible" row."""
+    from kinegrade.files import read_roster_rows
+    from kinegrade.notebooks.submissions import match_files
+
+    (tmp_path / "r.csv").write_text("student,email\ngarcía,mg@uni.edu\no'brien,ob@uni.edu\nZoë.K-1+x@uni,z@uni.edu\n")
+    ids, rows = read_roster_rows(tmp_path / "r.csv")
+    assert ids == ["garcía", "o'brien", "Zoë.K-1+x@uni"] and rows["o'brien"]["email"] == "ob@uni.edu"
+    (tmp_path / "bad.csv").write_text("student\nann marie\nada\n\nADA\n../x\n")
+    with pytest.raises(ValueError) as err:
+        read_roster_rows(tmp_path / "bad.csv")
+    said = str(err.value)
+    assert "3 problems" in said and all(f"line {k}:" in said for k in (2, 5, 6)) and "line 3:" not in said  # (4 is blank)
+    assert "'ADA' appears twice (as 'ada' on line 3" in said
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    (subs / "Garci\u0301a.ipynb").write_text("{}")  # a zip made on a Mac: NFD, and another case
+    assert list(match_files(subs, ids)[0]) == ["garcía"]
+    canvas = ("Student,ID,SIS User ID,SIS Login ID,Section,HW 3 (12345)\n"
+              "    Points Possible,,,,,10.00\n"
+              '"Doe, Jane",101,900101,jdoe,S1,\n'
+              '"García, María",102,900102,mgarcia,S2,\n'
+              '"Student, Test",999,,,S1,\n')
+    (tmp_path / "canvas.csv").write_text(canvas, encoding="utf-8-sig")
+    notes = []
+    ids, rows = read_roster_rows(tmp_path / "canvas.csv", notes)
+    assert ids == ["jdoe", "mgarcia"] and rows["jdoe"]["Student"] == "Doe, Jane" and rows["mgarcia"]["SIS User ID"] == "900102"
+    assert notes == ["--roster: line 2 skipped: Canvas's points row ('Points Possible')",
+                     "--roster: line 5 skipped: Canvas's test student ('Student, Test')",
+                     "--roster: a Canvas gradebook export: student ids from its 'SIS Login ID' column"]
+    assert main(["key", str(example_spec_path("screws")), "--roster", str(tmp_path / "canvas.csv"), "--out", str(tmp_path / "k")]) == 0
+    assert "note: --roster: line 2 skipped: Canvas's points row" in capsys.readouterr().out
+    assert (tmp_path / "k" / "mgarcia.html").is_file()

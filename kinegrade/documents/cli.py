@@ -34,7 +34,13 @@ def _students(args):
     from ..files import read_roster
     from .keys import SAMPLE
 
-    return read_roster(args.roster) if args.roster else [SAMPLE]
+    if not args.roster:
+        return [SAMPLE]
+    notes = []
+    ids = read_roster(args.roster, notes)
+    for note in dict.fromkeys(notes):
+        print(f"note: {note}")
+    return ids
 
 
 def _pdf_line(r, no_pdf) -> str:

@@ -63,7 +63,10 @@ def register(commands) -> None:
 def _roster(args) -> dict:
     from ..files import read_roster_rows
 
-    ids, rows = read_roster_rows(args.roster)
+    notes = []
+    ids, rows = read_roster_rows(args.roster, notes)
+    for note in dict.fromkeys(notes):
+        print(f"note: {note}")
     return {sid: rows[sid] for sid in ids}
 
 
@@ -89,7 +92,8 @@ def _gradescope(args):
 
     config = gradescope_config(args.match, args.allow_weak_sandbox, args.timeout, args.cell_timeout, args.visibility,
                                allow_name_match=args.allow_name_match)
-    paths = write_gradescope(load_spec(args.spec), _roster(args), args.out, config, execute_solutions=not args.no_execute,
+    roster = _roster(args)
+    paths = write_gradescope(load_spec(args.spec), roster, args.out, config, execute_solutions=not args.no_execute,
                              force=args.force, progress=progress_wanted(), jobs=args.jobs)
     for message in paths["messages"]:
         print(f"note: {message}")
@@ -97,7 +101,7 @@ def _gradescope(args):
     print(f"autograder: {paths['autograder']} (upload it as the assignment's autograder; it holds the key)")
     from .gradescope.matching import match_column
 
-    columns = sorted({c for row in _roster(args).values() for c in row})
+    columns = sorted({c for row in roster.values() for c in row})
     column = match_column(columns, args.match) if args.match in ("email", "sid") else None
     print(f"Gradescope users are matched to the roster by their {args.match}"
           + (f" (the roster's {column!r} column)." if column else " (the roster's student ids)."))

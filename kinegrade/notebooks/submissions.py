@@ -19,6 +19,7 @@ import stat
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..files import student_key
 from .untrusted import clean_tree
 
 MAX_NOTEBOOK_BYTES = 20 * 1024 ** 2
@@ -51,7 +52,7 @@ def _notebook_entries(folder: Path) -> list:
 
 def read_mapping(path, roster) -> dict:
     """An instructor's ``file,student`` CSV: file name -> roster id."""
-    by_lower = {s.lower(): s for s in roster}
+    by_lower = {student_key(s): s for s in roster}
     try:
         with open(path, newline="", encoding="utf-8-sig") as fh:
             reader = csv.DictReader(fh)
@@ -61,7 +62,7 @@ def read_mapping(path, roster) -> dict:
             out = {}
             for k, row in enumerate(reader, 2):
                 row = {(a or "").strip(): (b or "").strip() for a, b in row.items() if a is not None}
-                sid = by_lower.get(row["student"].lower())
+                sid = by_lower.get(student_key(row["student"]))
                 if sid is None:
                     raise ValueError(f"--map: line {k}: student {row['student']!r} is not on the assignment's roster")
                 out[row["file"]] = sid
@@ -77,11 +78,11 @@ def student_of(stem: str, by_lower: dict):
 
     Examples
     --------
-    >>> ids = {"jsmith": "jsmith", "ada@uni.edu": "Ada@uni.edu"}
+    >>> ids = {"jsmith": "jsmith", "ada@uni.edu": "Ada@uni.edu"}  # keyed by student_key
     >>> [student_of(s, ids) for s in ("jsmith (1)", "JSMITH", "jsmith_late_12345", "jsmith_12345_67890_hw3", "ADA@uni.edu", "jsmithx")]
     ['jsmith', 'jsmith', 'jsmith', 'jsmith', 'Ada@uni.edu', None]
     """
-    low = stem.lower()
+    low = student_key(stem)  # NFC (a zip made on a Mac spells garcía in NFD) and case-folded
     m = _COPY.match(low)
     if m:
         low = m.group(1)
@@ -101,7 +102,7 @@ def match_files(folder, roster, mapping: dict | None = None) -> tuple:
     A name equal to the id (ignoring case) wins over a renamed copy; among several renamed
     copies the newest is graded, and the gradebook says which.
     """
-    by_lower = {s.lower(): s for s in roster}
+    by_lower = {student_key(s): s for s in roster}
     mapping = mapping or {}
     candidates, strangers = {}, []
     for name, path in _notebook_entries(Path(folder)):
@@ -110,7 +111,7 @@ def match_files(folder, roster, mapping: dict | None = None) -> tuple:
             sid, rank = mapping[name], 1
         else:
             sid = student_of(stem, by_lower)
-            rank = 0 if sid is not None and stem.lower() == sid.lower() else 2
+            rank = 0 if sid is not None and student_key(stem) == student_key(sid) else 2
         if sid is None:
             strangers.append(name)
             continue
