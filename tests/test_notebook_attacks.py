@@ -319,6 +319,8 @@ def test_other_versions_and_other_students_workbooks_are_named_not_scored(batch)
     assert all(p.grade.diagnosis is None for p in row.parts.values())
     row = batch["rows"]["copied"]
     assert row.text == "this is the workbook made for honest2, not for this student: not graded" and row.total == 0
+    assert all(p.grade.feedback == "Not graded: this is the workbook made for honest2, not for this student: not graded."
+               for p in row.parts.values())  # issue 29: not "the variable was never set", which was false
     assert batch["rows"]["untouched"].text == "not attempted" and batch["rows"]["untouched"].total == 0
 
 

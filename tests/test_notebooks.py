@@ -103,13 +103,13 @@ def test_assign_writes_students_solutions_and_a_private_key(graded):
 @pytest.mark.parametrize("sid, status, total, note", [
     ("right", "ok", 6, None),
     ("loop", "ok", 6, "stopped after 3 s (interrupted)"),
-    ("sigint", "cell", None, None),
-    ("memory", "ok", 6, "MemoryError"),
+    ("sigint", "your cell after problem 1, p1_V_s ran over 3 s", None, None),  # named as the student sees it
+    ("memory", "ok; 1 cell raised an error (see the notes)", 6, "your cell after problem 1, p1_V_s: MemoryError"),
     ("forkbomb", "ok", None, None),  # its own later cells may find no thread left; its neighbours lose nothing
     ("exit", "the kernel exited (status 3)", 6, None),
     ("segfault", "the kernel crashed (segmentation fault)", None, None),
     ("output", "ok", 6, "output truncated"),
-    ("syntax", "ok", 6, "SyntaxError"),
+    ("syntax", "ok; 1 cell raised an error", 6, "your cell after problem 1, p1_V_s: SyntaxError"),  # and its line:
     ("missing", "ok", 4, None),
     ("wrongtype", "ok", 2, None),
     ("tamper", "ok", 4, None),
@@ -252,7 +252,7 @@ def test_fallback_sandbox(graded, tmp_path):
     rows = {x.student: x for x in r["rows"]}
     assert r["sandbox"] == kind
     assert rows["right"].total == 6 and rows["right"].text == "ok"
-    assert rows["sigint"].text.startswith("cell") and rows["sigint"].parts["p1_V_s"].points > 0
+    assert rows["sigint"].text.startswith("your cell after problem 1") and rows["sigint"].parts["p1_V_s"].points > 0
     assert rows["exit"].text.startswith("the kernel exited") and rows["memory"].total == 6
     report = (tmp_path / "out" / "report.html").read_text()
     assert "WEAK fallback" in report and "--allow-weak-sandbox" in report
@@ -383,3 +383,20 @@ def test_rosters_take_any_script_report_every_problem_at_once_and_read_canvas_s_
     assert main(["key", str(example_spec_path("screws")), "--roster", str(tmp_path / "canvas.csv"), "--out", str(tmp_path / "k")]) == 0
     assert "note: --roster: line 2 skipped: Canvas's points row" in capsys.readouterr().out
     assert (tmp_path / "k" / "mgarcia.html").is_file()
+
+
+def test_notes_name_a_cell_by_its_problem_and_variable_and_a_crash_by_its_line(graded):
+    """Issue 29: "cell 14: SyntaxError" counted Markdown cells, which Jupyter does not number."""
+    from kinegrade.notebooks.cells import cell_labels, error_line
+
+    notes = graded["rows"]["syntax"].notes
+    assert any(n.startswith("your cell after problem 1, p1_V_s: SyntaxError") and n.endswith("on line 1") for n in notes), notes
+    assert not any(re.match(r"cell \d", n) for row in graded["rows"].values() for n in row.notes)
+    tb = ["\x1b[0;36m  Cell \x1b[0;32mIn[7], line 3\x1b[0m\n    x = (\n", "\x1b[0;31mSyntaxError\x1b[0m: '(' was never closed"]
+    assert error_line(tb) == " on line 3" and error_line("line 9") == "" and error_line([]) == ""
+    cells = [{"cell_type": "markdown", "source": "# HW"}, {"cell_type": "code", "source": "import numpy as np"},
+             {"cell_type": "markdown", "source": "## Problem 1: FK (2 points)"},
+             {"cell_type": "code", "source": "# Given data for problem 1 (radians)\nM = 1"},
+             {"cell_type": "code", "source": "p1_T_sb = None"}, {"cell_type": "code", "source": "p9_fake = 1  # not a key variable"}]
+    assert cell_labels(cells, ["p1_T_sb"]) == {1: "the imports cell", 3: "problem 1's given data", 4: "problem 1, p1_T_sb",
+                                               5: "your cell after problem 1, p1_T_sb"}

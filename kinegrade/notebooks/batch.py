@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..files import atomic_write, read_json
-from ..grader import grade_instance
+from ..grader import Grade, grade_instance
 from ..parallel import Lost, map_unordered
 from ..progress import Progress
 from ..problems.instance import Instance
@@ -76,6 +76,10 @@ def key_fingerprints(key: dict) -> dict:
 def key_digest(key_dir) -> str:
     """A short digest of the key file: rows graded against another key are graded again."""
     return hashlib.sha256((Path(key_dir) / "key.json").read_bytes()).hexdigest()[:16]
+
+
+#: Statuses whose workbook ran (its answers, or their absence, are what is graded).
+RAN = (Status.OK, Status.NOT_ATTEMPTED, Status.KERNEL_FAILED)
 
 
 class NotTheirs(Exception):
@@ -144,13 +148,17 @@ def grade_submission(job: Job) -> tuple:
                 status, detail = Status.KERNEL_FAILED, run.failure
             elif not _attempted(run.answers, variables):
                 status = Status.NOT_ATTEMPTED
+            if run.errors and not run.failure:  # graded as far as it ran; the row says cells crashed
+                detail = f"{status.value}; {run.errors} cell{'s' if run.errors > 1 else ''} raised an error (see the notes)"
         except Rejected as exc:
             status, detail = Status.REJECTED_FILE, str(exc)
         except NotTheirs as exc:
             status, detail = exc.status, str(exc)
         by_problem = {}
         for var, k, part_name in variables:
-            by_problem.setdefault(k, {})[part_name] = decode(run.answers.get(var))
+            # A workbook that was not run (another student's, a rejected file) says why on every part, not "never set".
+            by_problem.setdefault(k, {})[part_name] = (decode(run.answers.get(var)) if status in RAN else
+                                                       Grade(0.0, f"Not graded: {detail}.", None, None, {"missing": True}))
         parts = {}
         for k, inst in enumerate(instances):
             graded = grade_instance(inst, by_problem.get(k, {}))

@@ -17,6 +17,7 @@ import secrets
 from dataclasses import dataclass, field
 
 from ..grader.records import read_records, reader_source
+from .cells import cell_labels
 from .sandbox import Kernel, KernelSpec, RunStatus, start_spare, take_kernel
 from .untrusted import one_line
 
@@ -29,6 +30,7 @@ class RunResult:
     notes: list = field(default_factory=list)
     answers: dict = field(default_factory=dict)
     forked: bool = False  # the kernel was forked from the zygote into its sandbox (not started in it)
+    errors: int = 0  # code cells that raised
 
 
 #: What each of the relay's notes (:mod:`.sandbox.relay`) means, by kind.
@@ -37,10 +39,10 @@ _DROPS = {"large": "a message over {mib} MiB was dropped with the connection it 
           "over": "output beyond {mib} MiB, or a second reply, was dropped"}
 
 
-def relay_notes(kinds, cell: int, limits) -> list:
-    """One note per kind of drop the relay reported during ``cell`` (IOPub and shell alike)."""
+def relay_notes(kinds, cell: str, limits) -> list:
+    """One note per kind of drop the relay reported during ``cell`` (its label; IOPub and shell alike)."""
     said = sorted({kind.split()[0] for kind in kinds} & set(_DROPS))
-    return [f"cell {cell}: " + _DROPS[kind].format(mib=limits.message_bytes // 1024 ** 2) for kind in said]
+    return [f"{cell}: " + _DROPS[kind].format(mib=limits.message_bytes // 1024 ** 2) for kind in said]
 
 
 def death_reason(code):
@@ -74,52 +76,56 @@ def run_notebook(nb, variables, spec: KernelSpec, spare: bool = False) -> RunRes
     try:
         if spare:
             start_spare(spec)  # the next student's, while this one's cells run
-        _run_cells(nb, kernel, reader, checkpoint, spec.limits, result)
+        _run_cells(nb, kernel, reader, checkpoint, spec.limits, result, list(variables))
     finally:
         kernel.close()
     return result
 
 
-def _run_cells(nb, kernel, reader, checkpoint, limits, result) -> None:
-    """Every code cell in ``kernel``, with a checkpoint after each; notes, status and answers go into ``result``."""
+def _run_cells(nb, kernel, reader, checkpoint, limits, result, variables) -> None:
+    """Every code cell in ``kernel``, with a checkpoint after each; notes (naming cells as :func:`.cells.cell_labels`
+    does), status and answers go into ``result``."""
     setup = kernel.execute(reader_source(reader), collect=False)
     if setup.status != RunStatus.OK:
         raise RuntimeError(f"the answer reader could not be set up ({setup.status}: {setup.error})")
+    labels = cell_labels(nb.cells, variables)
     for k, cell in enumerate(nb.cells):
         if cell.cell_type != "code":
             continue
+        where = labels[k]
         run = kernel.execute(cell.source)
         cell.outputs = run.outputs
         if run.truncated and "output truncated" not in " ".join(result.notes):
-            result.notes.append(f"output truncated (over {limits.output_bytes // 1024} KiB) from cell {k + 1}")
+            result.notes.append(f"output truncated (over {limits.output_bytes // 1024} KiB) from {where}")
         dropped = kernel.relay_notes()
         if run.lost_output and not dropped:
-            result.notes.append(f"cell {k + 1}: output lost (its messages did not all arrive)")
+            result.notes.append(f"{where}: output lost (its messages did not all arrive)")
         if run.status == RunStatus.ERROR:
-            result.notes.append(one_line(f"cell {k + 1}: {run.error}", 300))
+            result.notes.append(one_line(f"{where}: {run.error}", 300))
+            result.errors += 1
         elif run.status == RunStatus.TIMEOUT and kernel.alive():
-            result.notes.append(f"cell {k + 1}: stopped after {limits.cell_timeout:g} s (interrupted)")
+            result.notes.append(f"{where}: stopped after {limits.cell_timeout:g} s (interrupted)")
         elif run.status in (RunStatus.TIMEOUT, RunStatus.DEAD, RunStatus.TOTAL_TIMEOUT):
             if run.status == RunStatus.TOTAL_TIMEOUT:
-                result.failure = f"total time limit ({limits.total_timeout:g} s) in cell {k + 1}"
+                result.failure = f"total time limit ({limits.total_timeout:g} s) in {where}"
             elif run.status == RunStatus.TIMEOUT:
-                result.failure = f"cell {k + 1} ran over {limits.cell_timeout:g} s and ignored the interrupt"
+                result.failure = f"{where} ran over {limits.cell_timeout:g} s and ignored the interrupt"
             elif kernel.relay_lost():
-                result.failure = f"the kernel's messages outran the grader's budget in cell {k + 1} (its relay stopped)"
+                result.failure = f"the kernel's messages outran the grader's budget in {where} (its relay stopped)"
             elif run.error:
-                result.failure = f"{run.error} in cell {k + 1}"
+                result.failure = f"{run.error} in {where}"
             else:
-                result.failure = f"{death_reason(kernel.exit_code())} in cell {k + 1}"
+                result.failure = f"{death_reason(kernel.exit_code())} in {where}"
             break
         ck = kernel.evaluate(checkpoint)
-        result.notes.extend(relay_notes(dropped | kernel.relay_notes(), k + 1, limits))
+        result.notes.extend(relay_notes(dropped | kernel.relay_notes(), where, limits))
         answers = read_records(ck.value)
         if answers is not None:
             result.answers = answers
         elif ck.status in (RunStatus.OK, RunStatus.TIMEOUT) and "answers could not be read back" not in " ".join(result.notes):
-            result.notes.append(f"the answers could not be read back after cell {k + 1}")
+            result.notes.append(f"the answers could not be read back after {where}")
         if ck.status == RunStatus.TIMEOUT and kernel.alive():
             continue
         if ck.status in (RunStatus.DEAD, RunStatus.TOTAL_TIMEOUT, RunStatus.TIMEOUT):
-            result.failure = f"{death_reason(kernel.exit_code())} after cell {k + 1}"
+            result.failure = f"{death_reason(kernel.exit_code())} after {where}"
             break

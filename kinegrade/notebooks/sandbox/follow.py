@@ -12,6 +12,7 @@ import time
 from dataclasses import dataclass, field
 from enum import StrEnum
 
+from ..cells import error_line
 from ..untrusted import clean_text
 
 
@@ -103,7 +104,7 @@ def follow(kernel, msg_id, run: CellRun, collect: bool, reply: bool) -> CellRun:
             return run
         if kind == "error":
             run.status = RunStatus.ERROR if run.status == RunStatus.OK else run.status
-            run.error = clean_text(f"{content.get('ename')}: {content.get('evalue')}", 500)
+            run.error = clean_text(f"{content.get('ename')}: {content.get('evalue')}", 500) + error_line(content.get("traceback"))
         if collect and kind in ("stream", "display_data", "execute_result", "error"):
             size = len(str(content))
             if kernel.output_bytes + size > limits.output_bytes:
