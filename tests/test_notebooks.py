@@ -344,7 +344,8 @@ def test_assign_in_parallel_writes_the_same_bytes(tmp_path):
     for rel in files:
         assert (tmp_path / "one" / rel).read_bytes() == (tmp_path / "two" / rel).read_bytes(), rel
     sol = nbformat.read(tmp_path / "two" / "solutions" / "cy.ipynb", 4)
-    assert all(not c.get("outputs") for c in sol.cells if c.cell_type == "code")  # ran clean in a reused kernel
+    assert all(not c.get("outputs") for c in sol.cells if c.cell_type == "code")  # ran clean in a reused kernel (the check is unrun)
+    assert sum("self-check" in c.metadata.get("tags", []) for c in sol.cells) == 1
     with pytest.raises(ValueError, match="--jobs"):
         assign(spec, roster, tmp_path / "three", jobs=0)
 
@@ -400,3 +401,40 @@ def test_notes_name_a_cell_by_its_problem_and_variable_and_a_crash_by_its_line(g
              {"cell_type": "code", "source": "p1_T_sb = None"}, {"cell_type": "code", "source": "p9_fake = 1  # not a key variable"}]
     assert cell_labels(cells, ["p1_T_sb"]) == {1: "the imports cell", 3: "problem 1's given data", 4: "problem 1, p1_T_sb",
                                                5: "your cell after problem 1, p1_T_sb"}
+
+
+def test_the_workbook_s_self_check_passes_every_key_and_names_what_to_fix():
+    """Issue 29: students could not check their work before handing in (otter's grader.check()); the check knows no
+    answer, only each part's form."""
+    import contextlib
+    import io
+
+    import numpy as np
+
+    from kinegrade import problems
+    from kinegrade.render.sheet import problem_sheet
+    from kinegrade.render.workbook import self_check_source, variable
+
+    for t in problems.types():
+        for seed, options in ((1, {}), (2, {"case": "none"} if t.startswith("ik-") and "case" in problems.problem_type(t).options else {})):
+            inst = problems.generate(t, seed, **options)
+            src = self_check_source([problem_sheet(inst.student_view(), 1)])
+            assert all(f"{x:.6g}" not in src for p in inst.parts for x in p.answer.ravel() if abs(x) > 1.5 and x != int(x))
+            given = {variable(0, p.name): (float(p.answer[0, 0]) if p.kind.is_number else p.answer) for p in inst.parts}
+            out = io.StringIO()
+            with contextlib.redirect_stdout(out):
+                exec(src, {"np": np} | given)
+            assert out.getvalue().endswith("Every answer has the form its part asks.\n"), (t, out.getvalue())
+            wrong = dict(given)
+            first = inst.parts[0]
+            wrong[variable(0, first.name)] = None
+            out = io.StringIO()
+            with contextlib.redirect_stdout(out):
+                exec(src, {"np": np} | wrong)
+            assert f"{variable(0, first.name)}: not set yet" in out.getvalue() and "1 answer(s) to fix" in out.getvalue()
+
+
+def test_the_self_check_runs_in_the_student_s_kernel_and_its_output_is_on_the_feedback_page(graded):
+    page = (graded["out"] / "feedback" / "right.html").read_text()
+    assert "p2_solutions: ok (" in page and "Every answer has the form its part asks." in page
+    assert graded["rows"]["right"].total == graded["rows"]["right"].max  # running it changes no answer

@@ -58,7 +58,7 @@ def workbook(spec: Spec, student: str, views, keys=None, fingerprint: str | None
     sheets = [problem_sheet(keys[k] if keys is not None else v, k + 1, p.title)
               for k, (v, p) in enumerate(zip(views, spec.problems))]
     intro = render("markdown", "notebooks/intro.md.j2", title=spec.title, student=student)
-    nb = nbformat.from_dict(build_workbook(sheets, intro=intro, metadata={"kinegrade": meta}, figure_png=_embedded))
+    nb = nbformat.from_dict(build_workbook(sheets, intro=intro, metadata={"kinegrade": meta}, figure_png=_embedded, self_check=True))
     nbformat.validate(nb)
     return nb
 
@@ -286,8 +286,8 @@ def _execute_trusted(nb, kernel):
     """
     from .sandbox import RunStatus
 
-    cells = [cell for cell in nb.cells if cell.cell_type == "code"]
-    run = kernel.execute(_RUN_SOLUTION.format(cells=[cell.source for cell in cells]))
+    cells = [cell for cell in nb.cells if cell.cell_type == "code" and "self-check" not in cell.metadata.get("tags", [])]
+    run = kernel.execute(_RUN_SOLUTION.format(cells=[cell.source for cell in cells]))  # the check is the student's to run
     if run.status == RunStatus.OK and not run.outputs:
         for cell in cells:
             cell.outputs = []

@@ -42,7 +42,9 @@ def cell_labels(cells, variables) -> dict:
             continue
         assigned = next((v for v in _ASSIGN.findall(source) if v in known), None)
         given = _GIVEN.match(source)
-        if assigned:
+        if source.startswith("def check_answers():"):
+            label = "the answer check"
+        elif assigned:
             label = f"problem {int(assigned[1:assigned.index('_')])}, {assigned}"
         elif given:
             label = f"problem {int(given.group(1))}'s given data"

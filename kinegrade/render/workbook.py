@@ -8,8 +8,9 @@ workspace (a workbook per variant) both lay their problems out here:
   the page that shows it), a cell tagged ``parameters`` with the given data, then per part its
   prompt and an answer cell ``p1_J_s = None  # your answer: a 6×4 matrix`` (the key's values in a
   solution) marked with the problem, part and variable it answers;
-- in a solution, the worked steps; for an online form, a last cell that prints what to type
-  into each box.
+- in a solution, the worked steps; with ``self_check``, a last cell the student runs that says
+  whether each answer is set and has its part's form (knowing no answer); for an online form,
+  a last cell that prints what to type into each box.
 
 Cells carry stable ids (``cell-<k>``), so the same sheets give the same bytes. numpy only (the
 PrairieLearn runtime ships this module): callers validate with nbformat where they have it.
@@ -42,6 +43,71 @@ PRINT_HELPER = '''def what_to_type(x, whole=False):
     return str(a.tolist())
 
 '''
+
+
+SELF_CHECK = '''def check_answers():
+    """Says, for each answer variable, whether it is set and has the form its part asks (shape, a whole number, a
+    choice's number, finite entries). It knows no answer and grades nothing: it only points out what to fix."""
+    said, fix = [], 0
+    for name, kind, rows, cols, choices in ANSWER_FORMS:
+        value = globals().get(name)
+        if value is None:
+            said.append(f"{name}: not set yet"); fix += 1; continue
+        if kind == "set" and (isinstance(value, str) and value.strip().lower() == "none" or np.size(value) == 0):
+            said.append(f"{name}: ok (no solution)"); continue
+        try:
+            a = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            said.append(f"{name}: not numbers ({type(value).__name__}); give {'a number' if rows == 0 else 'a numpy array'}"); fix += 1; continue
+        if not np.isfinite(a).all():
+            said.append(f"{name}: has NaN or infinite entries"); fix += 1; continue
+        if rows == 0:
+            if a.size != 1:
+                said.append(f"{name}: give one number; got shape {a.shape}"); fix += 1; continue
+            x = float(a.ravel()[0])
+            if kind == "count" and (x < 0 or x != int(x)):
+                said.append(f"{name}: a count is a whole number >= 0; got {x:g}"); fix += 1; continue
+            if kind == "choice" and x not in choices:
+                said.append(f"{name}: give the number of your choice, one of {choices}; got {x:g}"); fix += 1; continue
+            said.append(f"{name}: ok"); continue
+        shape = a.shape if a.ndim == 2 else ((a.size, 1) if a.ndim == 1 else a.shape)
+        if kind == "set":
+            ok = len(shape) == 2 and shape[0] == rows
+            want = f"{rows} rows, one column per solution"
+        else:
+            ok = tuple(shape) == (rows, cols)
+            want = f"{rows}x{cols}"
+        if not ok:
+            flipped = len(shape) == 2 and (shape[1] == rows if kind == "set" else tuple(shape) == (cols, rows))
+            said.append(f"{name}: expected {want}; got {'x'.join(map(str, shape))}" + (" (transposed?)" if flipped else "")); fix += 1; continue
+        said.append(f"{name}: ok ({'x'.join(map(str, shape))})")
+    said.append("Every answer has the form its part asks." if not fix else f"{fix} answer(s) to fix before you hand in.")
+    import sys
+    sys.stdout.write("\\n".join(said) + "\\n")  # one write: one output, the same bytes every run
+
+
+'''
+
+
+def self_check_source(sheets) -> str:
+    """The workbook's last cell: :data:`SELF_CHECK` with each answer's form (its variable, kind, rows, columns, choices).
+
+    Examples
+    --------
+    >>> from kinegrade.problems import generate
+    >>> from kinegrade.render.sheet import problem_sheet
+    >>> src = self_check_source([problem_sheet(generate("ik-planar-2r", 1).student_view(), 1)])
+    >>> "('p1_count', 'count', 0, 0, [])" in src and "('p1_solutions', 'set', 2, 0, [])" in src
+    True
+    """
+    forms = []
+    for sheet in sheets:
+        for part in sheet.parts:
+            slot = part.slot
+            kind = {Kind.JOINT_ANGLE_SET: "set", Kind.COUNT: "count", Kind.CHOICE: "choice", Kind.SCALAR: "scalar"}.get(slot.kind, "matrix")
+            rows, cols = (0, 0) if slot.kind.is_number else (slot.rows, slot.columns or 0)
+            forms.append(repr((variable(sheet.number - 1, part.name), kind, rows, cols, [int(c.number) for c in slot.choices])))
+    return SELF_CHECK + "ANSWER_FORMS = [\n    " + ",\n    ".join(forms) + ",\n]\ncheck_answers()"
 
 
 def variable(problem: int, part: str) -> str:
@@ -86,7 +152,8 @@ def _answer_source(var: str, part) -> str:
     return f"{var} = {python_literal(value)}"
 
 
-def workbook(sheets, *, intro: str, metadata=None, figure_png=None, figure_note: str = "", what_to_type: bool = False) -> dict:
+def workbook(sheets, *, intro: str, metadata=None, figure_png=None, figure_note: str = "", what_to_type: bool = False,
+             self_check: bool = False) -> dict:
     """A workbook (an nbformat 4 notebook, as a dict) of ``sheets``, problem sheets numbered from 1.
 
     Parameters
@@ -129,6 +196,10 @@ def workbook(sheets, *, intro: str, metadata=None, figure_png=None, figure_note:
             cells.append(_code(_answer_source(var, part), {"kinegrade": {"problem": k, "part": part.name, "variable": var}}))
         if sheet.keyed:
             cells.append(_markdown(f"### Worked solution\n\n{steps_markdown(sheet.steps)}"))
+    if self_check:
+        cells += [_markdown("## Before you hand in\n\nRun the cell below: it says, for each answer variable, whether it is "
+                            "set and has the form its part asks. It knows no answer and grades nothing."),
+                  _code(self_check_source(sheets), {"tags": ["self-check"]})]
     if what_to_type:
         prints = "".join(f"print({json.dumps(_label(p), ensure_ascii=False)}, what_to_type({variable(s.number - 1, p.name)}"
                          f"{', whole=True' if p.slot.kind in (Kind.COUNT, Kind.CHOICE) else ''}))\n"

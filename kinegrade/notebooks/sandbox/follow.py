@@ -112,9 +112,15 @@ def follow(kernel, msg_id, run: CellRun, collect: bool, reply: bool) -> CellRun:
                 continue
             kernel.output_bytes += size
             try:
-                run.outputs.append(output_from_msg(msg))
+                out = output_from_msg(msg)
             except Exception:
-                pass
+                continue
+            last = run.outputs[-1] if run.outputs else None
+            if out.get("output_type") == "stream" and last is not None and last.get("output_type") == "stream" \
+                    and last.get("name") == out.get("name"):  # one stream, however the kernel's flushes split it
+                last["text"] = str(last.get("text", "")) + str(out.get("text", ""))
+            else:
+                run.outputs.append(out)
 
 def _replied(kernel, msg_id) -> bool:
     """Whether the shell reply to ``msg_id`` has come (other replies on the way are dropped)."""
