@@ -438,3 +438,40 @@ def test_the_self_check_runs_in_the_student_s_kernel_and_its_output_is_on_the_fe
     page = (graded["out"] / "feedback" / "right.html").read_text()
     assert "p2_solutions: ok (" in page and "Every answer has the form its part asks." in page
     assert graded["rows"]["right"].total == graded["rows"]["right"].max  # running it changes no answer
+
+
+def test_a_rerun_regrades_exactly_the_files_that_changed_and_student_regrades_only_those_named(tmp_path, capsys):
+    """Issue 29: a fixed resubmission kept its old score ("already graded, kept") with no warning."""
+    spec = spec_from_dict({"title": "Rounds", "secret": "rounds-secret-1", "problems": [{"type": "screw-axis"}]})
+    roster = ["ann", "ben", "cy", "dee"]
+    paths = assign(spec, roster, tmp_path / "a", execute_solutions=False)
+    subs = tmp_path / "subs"
+    subs.mkdir()
+
+    def hand_in(sid, right):
+        nb = nbformat.read(paths["solutions" if right else "students"] / f"{sid}.ipynb", 4)
+        nbformat.write(nb, subs / f"{sid}.ipynb")
+
+    for sid in roster:
+        hand_in(sid, right=sid != "ben")
+    out = tmp_path / "out"
+    first = {r.student: r for r in grade_notebooks(subs, paths["key"], out, jobs=2, progress=False)["rows"]}
+    assert first["ben"].total == 0 and first["ann"].total == first["ann"].max and all(r.digest for r in first.values())
+    hand_in("ben", right=True)  # fixed and resubmitted
+    (subs / "cy.ipynb").write_text((subs / "cy.ipynb").read_text().replace('"metadata": {', '"metadata": {"x": 1, ', 1))
+    r = grade_notebooks(subs, paths["key"], out, jobs=2, progress=False)
+    second = {row.student: row for row in r["rows"]}
+    assert r["graded"] == 2 and sorted(r["regraded"]) == ["ben", "cy"]
+    assert second["ben"].total == second["ben"].max and "graded again: the file changed since it was graded" in second["ben"].notes
+    for sid in ("ann", "dee"):
+        assert second[sid] == first[sid]  # untouched: the very row, its time and notes
+    r = grade_notebooks(subs, paths["key"], out, jobs=2, progress=False)
+    assert r["graded"] == 0 and r["regraded"] == {}  # nothing changed: nothing graded
+    hand_in("dee", right=False)
+    assert main(["notebooks", "grade", str(subs), "--key", str(paths["key"]), "--out", str(out), "--student", "ANN",
+                 "--jobs", "1"]) == 0
+    said = capsys.readouterr().out
+    assert "graded 1 notebooks" in said and "ann: graded again (--student)" in said
+    assert "dee: the file changed since it was graded; kept as graded (not named by --student)" in said
+    with pytest.raises(ValueError, match="--student: not on this key's roster: 'zed'"):
+        grade_notebooks(subs, paths["key"], out, students=["zed"], progress=False)

@@ -22,7 +22,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..files import atomic_write, read_json
+from ..files import atomic_write, read_json, student_key
 from ..grader import Grade, grade_instance
 from ..parallel import Lost, map_unordered
 from ..progress import Progress
@@ -34,7 +34,7 @@ from .lms import LMS, lms_csv
 from .results import PartResult, Status, StudentResult
 from .run import RunResult, run_notebook
 from .sandbox import WEAK, KernelSpec, Limits, describe_sandbox, detect_sandbox, kernel_python
-from .submissions import Rejected, match_files, read_mapping, read_notebook
+from .submissions import Rejected, file_digest, match_files, read_mapping, read_notebook
 from .untrusted import one_line, terminal_safe
 
 
@@ -59,6 +59,7 @@ class Job:
     entry: dict
     config: GradingConfig
     note: str | None = None
+    digest: str = ""
 
 
 def load_key(key_dir) -> dict:
@@ -128,7 +129,8 @@ def grade_submission(job: Job) -> tuple:
     """Run and grade one notebook: ``(StudentResult, feedback HTML, feedback Markdown)``, whatever the notebook does."""
     started = time.monotonic()
     config = job.config
-    base = {"student": job.student, "sandbox": config.kernel.sandbox, "key": config.key_digest, "policy": config.policy}
+    base = {"student": job.student, "sandbox": config.kernel.sandbox, "key": config.key_digest, "policy": config.policy,
+            "digest": job.digest}
     notes = [job.note] if job.note else []
     nb, top = None, 0.0
     try:
@@ -211,7 +213,7 @@ def weak_sandbox_error(kind: str) -> str:
 
 def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeout=180.0, cell_timeout=30.0,
                     rerun=False, sandbox=None, progress=True, allow_weak_sandbox=False, mapping=None,
-                    kernel_python_path=None, lms=()) -> dict:
+                    kernel_python_path=None, lms=(), students=None) -> dict:
     """Grade every notebook in ``submissions`` against the key in ``key_dir``; write the outputs under ``out``.
 
     Parameters
@@ -224,6 +226,11 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
         Grade even where bubblewrap cannot be used (see :mod:`.sandbox`); the report names it.
     lms : sequence of str
         Also write the gradebook CSV each of these LMSs imports (``"canvas"``, ``"moodle"``; :mod:`.lms`).
+    students : sequence of str, optional
+        Regrade these students (``--student``), whatever their files; no other graded row is touched.
+
+    A rerun keeps each finished row unless its file's content changed since it was graded (each row records its
+    file's hash): those, and only those, are graded again, each named in ``changed``.
     """
     bad = [x for x in lms if x not in LMS]
     if bad:
@@ -251,7 +258,16 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
     done = {} if rerun else {s: r for s, r in _read_results(results_path).items() if s in roster}
     if rerun and results_path.exists():
         results_path.unlink()
+    chosen = _chosen(students, roster)
+    current = {s: file_digest(m.path) for s, m in matches.items()}
+    changed = sorted((s for s, r in done.items() if s in matches and r.digest and current[s] != r.digest), key=roster.index)
     redo = {s for s, r in done.items() if not _keep(r, digest) or (r.status == Status.MISSING and s in matches)}
+    if chosen is None:
+        redo |= set(changed)
+    else:
+        redo = (redo & chosen) | (chosen & set(done))  # --student: those, and nobody else's graded row
+    said = {s: "graded again: the file changed since it was graded" for s in changed if s in redo}
+    said |= {s: "graded again (--student)" for s in (chosen or ()) if s in done and s not in said}
     policy = key.get("policy", "")
     repoliced = {s for s in redo if done[s].key != digest and done[s].policy != policy and done[s].status != Status.MISSING}
     done = {s: r for s, r in done.items() if s not in redo}
@@ -272,7 +288,8 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
                            spare=warm and not scheduler)
     regraded = "graded again: the key's grading policy (credit, tolerances, part points) changed since the last grading"
     job_list = [Job(path=str(matches[s].path), student=s, entry=key["students"][s], config=config,
-                    note="; ".join(n for n in (matches[s].note, regraded if s in repoliced else None) if n) or None)
+                    note="; ".join(n for n in (matches[s].note, regraded if s in repoliced else None, said.get(s)) if n) or None,
+                    digest=current[s])
                 for s in todo]
     with Progress("graded", len(job_list), progress and bool(job_list)) as bar:
         for job, outcome in map_unordered(grade_submission, job_list, jobs, scheduler=scheduler,
@@ -301,4 +318,16 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
         atomic_write(out / filename, text)
         notes += more
     return {"notes": notes, "graded": len(todo), "resumed": len(done), "missing": [s for s in roster if s not in matches],
-            "not_on_roster": strangers, "sandbox": kind, "rows": [rows[s] for s in roster]}
+            "not_on_roster": strangers, "sandbox": kind, "rows": [rows[s] for s in roster], "regraded": said,
+            "changed_kept": [s for s in changed if s not in redo]}
+
+
+def _chosen(students, roster):
+    """The roster ids ``--student`` names (case and NFC ignored), or None when it names none; an id off the roster is an error."""
+    if not students:
+        return None
+    by_key = {student_key(s): s for s in roster}
+    unknown = [s for s in students if student_key(s) not in by_key]
+    if unknown:
+        raise ValueError(f"--student: not on this key's roster: {', '.join(repr(s) for s in unknown[:5])}")
+    return {by_key[student_key(s)] for s in students}

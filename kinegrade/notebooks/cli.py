@@ -51,7 +51,9 @@ def register(commands) -> None:
     p.add_argument("--jobs", type=int, default=None, help="parallel kernels (default: the number of cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="a Dask distributed scheduler to send the work to")
     limits(p, "grade even without bubblewrap (weaker isolation; the report says so)")
-    p.add_argument("--rerun", action="store_true", help="grade again students already in results.jsonl")
+    p.add_argument("--rerun", action="store_true", help="grade again every student already in results.jsonl")
+    p.add_argument("--student", action="append", metavar="ID",
+                   help="grade again only this student (repeatable); other graded rows are kept even if their files changed")
     p.add_argument("--map", metavar="MAP.csv", help="a file,student CSV for submissions whose names match no roster id")
     p.add_argument("--kernel-python", metavar="PYTHON",
                    help="the interpreter the kernels run with: a dedicated environment with numpy, scipy and ipykernel")
@@ -119,11 +121,16 @@ def _grade(args):
 
     r = grade_notebooks(args.submissions, args.key, args.out, args.jobs, args.scheduler, args.timeout, args.cell_timeout,
                         rerun=args.rerun, allow_weak_sandbox=args.allow_weak_sandbox, mapping=args.map,
-                        kernel_python_path=args.kernel_python, progress=progress_wanted(), lms=args.lms or ())
+                        kernel_python_path=args.kernel_python, progress=progress_wanted(), lms=args.lms or (),
+                        students=args.student)
     print(f"sandbox: {describe_sandbox(r['sandbox'])}")
     strangers = [terminal_safe(s, 60) for s in r["not_on_roster"]]
     print(f"graded {r['graded']} notebooks ({r['resumed']} already graded, kept); missing: {len(r['missing'])}; "
           f"files matching no roster id (see --map): {', '.join(strangers) or 'none'}")
+    for sid, why in r["regraded"].items():
+        print(f"{terminal_safe(sid, 60)}: {why}")
+    for sid in r["changed_kept"]:
+        print(f"{terminal_safe(sid, 60)}: the file changed since it was graded; kept as graded (not named by --student)")
     lms = "".join(f", grades-{x}.csv" for x in args.lms or ())
     print(f"wrote {args.out}/grades.csv{lms}, report.html, results.jsonl and feedback/")
     for note in r["notes"]:

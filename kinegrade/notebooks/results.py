@@ -98,6 +98,8 @@ class StudentResult:
         The sandbox kind, the digest of the key graded against, how the kernel started ("forked", "started").
     policy : str
         The digest of the grading policy the key was made under (credit, tolerances, part points).
+    digest : str
+        The content hash of the file graded ("" when none was, or it could not be read).
     """
 
     student: str
@@ -111,6 +113,7 @@ class StudentResult:
     kernel: str = ""
     seconds: float = 0.0
     policy: str = ""
+    digest: str = ""  # the graded file's content hash (:func:`.submissions.file_digest`)
 
     def __post_init__(self):
         object.__setattr__(self, "status", Status(self.status))
@@ -136,7 +139,7 @@ class StudentResult:
         body = {"format": FORMAT, "student": self.student, "status": self.status.value, "detail": self.detail,
                 "notes": list(self.notes), "parts": {v: p.to_dict() for v, p in self.parts.items()}, "total": self.total,
                 "max": self.max, "sandbox": self.sandbox, "key": self.key, "kernel": self.kernel, "seconds": self.seconds,
-                "policy": self.policy}
+                "policy": self.policy, "file_digest": self.digest}
         return json.dumps(body, sort_keys=True, allow_nan=False)
 
     @classmethod
@@ -149,6 +152,6 @@ class StudentResult:
             parts = {v: PartResult.from_dict(v, p) for v, p in d["parts"].items()}
             return cls(d["student"], Status(d["status"]), str(d["detail"]), tuple(str(n) for n in d["notes"]), parts,
                        float(d["max"]), str(d["sandbox"]), str(d["key"]), str(d["kernel"]), float(d["seconds"]),
-                       str(d.get("policy", "")))
+                       str(d.get("policy", "")), str(d.get("file_digest", "")))
         except (ValueError, KeyError, TypeError, AttributeError, RecursionError):
             return None

@@ -134,15 +134,9 @@ def match_files(folder, roster, mapping: dict | None = None) -> tuple:
     return out, strangers
 
 
-def read_notebook(path, max_bytes: int = MAX_NOTEBOOK_BYTES):
-    """The notebook in ``path``, parsed, validated and cleaned; :class:`Rejected` with a status otherwise.
-
-    The file is opened without following links and without blocking (a FIFO), must be a
-    regular file of one link, at most ``max_bytes``, UTF-8 JSON in the nbformat schema.
-    The status never repeats the file's content.
-    """
-    import nbformat
-
+def read_bytes(path, max_bytes: int = MAX_NOTEBOOK_BYTES) -> bytes:
+    """The bytes of ``path``, opened as an untrusted file: no links, FIFOs or devices, one link, at most ``max_bytes``;
+    :class:`Rejected` (saying why, never quoting the file) otherwise."""
     try:
         st = os.lstat(path)
     except OSError as exc:
@@ -174,7 +168,30 @@ def read_notebook(path, max_bytes: int = MAX_NOTEBOOK_BYTES):
             raise Rejected(f"larger than {max_bytes // 1024 ** 2} MiB: not graded")
     finally:
         os.close(fd)
-    raw = b"".join(chunks)
+    return b"".join(chunks)
+
+
+def file_digest(path) -> str:
+    """The first 16 hex digits of the SHA-256 of the file's bytes (read as :func:`read_bytes` does), or "" when it
+    cannot be read: what a result records, so a rerun regrades exactly the files that changed."""
+    import hashlib
+
+    try:
+        return hashlib.sha256(read_bytes(path)).hexdigest()[:16]
+    except Rejected:
+        return ""
+
+
+def read_notebook(path, max_bytes: int = MAX_NOTEBOOK_BYTES):
+    """The notebook in ``path``, parsed, validated and cleaned; :class:`Rejected` with a status otherwise.
+
+    The file is opened without following links and without blocking (a FIFO), must be a
+    regular file of one link, at most ``max_bytes``, UTF-8 JSON in the nbformat schema.
+    The status never repeats the file's content.
+    """
+    import nbformat
+
+    raw = read_bytes(path, max_bytes)
     if not raw.strip():
         raise Rejected("empty file")
     try:
