@@ -54,3 +54,58 @@ def summarize(grades) -> dict:
             "missing": missing[name],
         }
     return out
+
+
+#: The share of a class in each of the groups the discrimination index compares (Kelley's 27 %).
+GROUP_SHARE = 0.27
+
+
+def item_statistics(results, totals) -> dict:
+    """Per part, across students: mean share of its points, % full marks, % attempted, the discrimination index,
+    and the share of the students whose answer lost points with each diagnosis.
+
+    Parameters
+    ----------
+    results : sequence of mappings part → (points, max, Grade), one per student who handed in
+    totals : sequence of float, each student's total (the same order)
+
+    Returns
+    -------
+    dict
+        ``{part: {"n", "mean", "full", "attempted", "discrimination" (None under 2 students a group),
+        "diagnoses" {code: share}}}``; the discrimination index is the mean share of the part's points in
+        the top 27 % of the class by total minus that in the bottom 27 %. A diagnosis on full marks (a row
+        read as a column, with full credit) is a note, not a mistake, and is not counted.
+
+    Examples
+    --------
+    >>> from kinegrade.grader.grading import Grade
+    >>> rows = [{"J": (1.0, 1.0, Grade(1.0, ""))}, {"J": (0.0, 1.0, Grade(0.0, "", "transposed"))},
+    ...         {"J": (1.0, 1.0, Grade(1.0, "", "row-vector"))}, {"J": (0.0, 1.0, Grade(0.0, "No answer.", None, None, {"missing": True}))}]
+    >>> s = item_statistics(rows, [5, 1, 4, 0])["J"]
+    >>> s["mean"], s["full"], s["attempted"], s["discrimination"], s["diagnoses"]
+    (0.5, 0.5, 0.75, None, {'transposed': 0.25})
+    """
+    results, totals = list(results), np.asarray(list(totals), dtype=float)
+    n = len(results)
+    order = np.argsort(-totals, kind="stable")
+    k = int(round(GROUP_SHARE * n))
+    upper, lower = set(order[:k].tolist()), set(order[n - k:].tolist()) if k else set()
+    names = list(dict.fromkeys(name for r in results for name in r))
+    out = {}
+    for name in names:
+        shares, full, attempted, codes = [], 0, 0, Counter()
+        for r in results:
+            points, top, g = r.get(name, (0.0, 1.0, None))
+            share = points / top if top else 0.0
+            shares.append(share)
+            full += share >= 1 - 1e-9
+            attempted += g is not None and not g.details.get("missing")
+            if share < 1 - 1e-9 and g is not None and g.diagnosis:
+                codes[g.diagnosis] += 1
+        shares = np.array(shares)
+        disc = (float(shares[sorted(upper)].mean() - shares[sorted(lower)].mean()) if k >= 2 else None)
+        out[name] = {"n": n, "mean": float(shares.mean()) if n else 0.0, "full": full / n if n else 0.0,
+                     "attempted": attempted / n if n else 0.0, "discrimination": disc,
+                     "diagnoses": {c: v / n for c, v in codes.most_common()}}
+    return out

@@ -71,3 +71,30 @@ def test_grade_cells_and_bad_names():
     assert grade_cell(_result("a", Status.GRADER_ERROR, detail="ok")) == ""
     with pytest.raises(ValueError, match="--lms: expected one of canvas, moodle; got 'blackboard'"):
         lms_csv("blackboard", _key([], {"ada": {}}), ROWS)
+
+
+def test_item_statistics_per_part_with_titles_discrimination_and_section_histograms(tmp_path):
+    """Issue 29: per part the mean, % full marks, % attempted, discrimination (top vs bottom 27 %), each diagnosis's
+    share, the problem's title; a histogram per section; a full-credit note (a row read as a column) is no mistake."""
+    from kinegrade.notebooks.gradebook import ITEM_COLUMNS, write_gradebook
+
+    students = [f"s{k:02d}" for k in range(10)]
+    columns = {s: {"section": "A" if k < 5 else "B"} for k, s in enumerate(students)}
+    key = {"title": "HW", "assignment": "hw", "roster": students, "roster_fields": ["section"], "roster_columns": columns,
+           "problems": [{"points": 4, "title": "Space Jacobian"}, {"points": 2, "title": "Twists"}],
+           "students": {s: {"variables": [["p1_J_s", 0, "J_s"], ["p2_V_s", 1, "V_s"]]} for s in students}}
+    rows = {}
+    for k, s in enumerate(students):  # the strong half gets J_s right; V_s is right for everyone (two as a row)
+        j = Grade(1.0, "") if k >= 5 else Grade(0.0, "", "space-body-swapped" if k % 2 else "transposed")
+        v = Grade(1.0, "Correct.", "row-vector" if k < 2 else None)
+        rows[s] = StudentResult(s, Status.OK, parts={"p1_J_s": PartResult.of("p1_J_s", 0, "J_s", 4.0 * j.score, 4.0, j),
+                                                     "p2_V_s": PartResult.of("p2_V_s", 1, "V_s", 2.0, 2.0, v)}, max=6.0)
+    write_gradebook(tmp_path, key, rows, "bwrap", [])
+    items = {r["variable"]: r for r in csv.DictReader(open(tmp_path / "item-stats.csv"))}
+    assert list(items["p1_J_s"]) == list(ITEM_COLUMNS)
+    j, v = items["p1_J_s"], items["p2_V_s"]
+    assert (j["title"], j["mean"], j["full_marks_pct"], j["attempted_pct"], j["discrimination"]) == ("Space Jacobian", "2.00", "50", "100", "1.00")
+    assert j["diagnoses"] == "transposed 30%; space-body-swapped 20%"  # most common first
+    assert (v["full_marks_pct"], v["discrimination"], v["diagnoses"]) == ("100", "0.00", "")  # the row-vector note is no mistake
+    page = (tmp_path / "report.html").read_text()
+    assert "1. Space Jacobian" in page and "score histogram of section A (5 students)" in page and "section B" in page
