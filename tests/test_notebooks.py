@@ -475,3 +475,43 @@ def test_a_rerun_regrades_exactly_the_files_that_changed_and_student_regrades_on
     assert "dee: the file changed since it was graded; kept as graded (not named by --student)" in said
     with pytest.raises(ValueError, match="--student: not on this key's roster: 'zed'"):
         grade_notebooks(subs, paths["key"], out, students=["zed"], progress=False)
+
+
+def test_overrides_adjust_a_part_or_a_total_everywhere_and_survive_reruns(tmp_path):
+    """Issue 29: no way to override one score; now a part's points or the total, with a reason, in grades.csv, the LMS
+    CSV and the feedback page, kept for later runs and never written into results.jsonl."""
+    spec = spec_from_dict({"title": "Overrides", "secret": "overrides-secret-1", "problems": [{"type": "twist-from-rates"}]})
+    roster = {"ann": {"student": "ann", "SIS Login ID": "ann"}, "ben": {"student": "ben", "SIS Login ID": "ben"}}
+    paths = assign(spec, roster, tmp_path / "a", execute_solutions=False)
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    for sid in roster:
+        nbformat.write(nbformat.read(paths["students"] / f"{sid}.ipynb", 4), subs / f"{sid}.ipynb")  # nothing answered
+    out = tmp_path / "out"
+    bad = tmp_path / "bad.csv"
+    bad.write_text("student,part,score,reason\nzed,total,3,x\nann,p1_nope,1,y\nben,p1_V_s,99,z\nann,total,2,\n")
+    with pytest.raises(ValueError) as err:
+        grade_notebooks(subs, paths["key"], out, overrides=bad, progress=False)
+    assert all(f"line {k}:" in str(err.value) for k in (2, 3, 4, 5)) and "4 problems" in str(err.value)
+    good = tmp_path / "ok.csv"
+    good.write_text("student,part,score,reason\nann,p1_V_s,0.5,\"used body twist, method right\"\nben,total,1,regrade request\n")
+    r = grade_notebooks(subs, paths["key"], out, overrides=good, progress=False, lms=("canvas",))
+    rows = {row.student: row for row in r["rows"]}
+    assert rows["ann"].total == 0.5 and rows["ben"].total == 1.0 and rows["ben"].graded_total == 0.0
+    grades = {g["student"]: g for g in csv.DictReader(open(out / "grades.csv"))}
+    assert (grades["ann"]["total"], grades["ann"]["graded_total"], grades["ann"]["p1_V_s_points"]) == ("0.5", "0", "0.5")
+    assert grades["ben"]["adjusted"] == "total set to 1 (regrade request)"
+    canvas = list(csv.reader(open(out / "grades-canvas.csv")))
+    assert [row[-1] for row in canvas[2:]] == ["0.5", "1"]
+    page = (out / "feedback" / "ann.html").read_text()
+    assert "Total: 0.5 / 1" in page and "Adjusted by the instructor: used body twist, method right." in page
+    assert page.count('<header class="kg-score">') == 1
+    stored = [json.loads(line) for line in open(out / "results.jsonl")]
+    assert {s["student"]: s["total"] for s in stored} == {"ann": 0.0, "ben": 0.0}  # as graded
+    r = grade_notebooks(subs, paths["key"], out, progress=False)  # a later run: the kept overrides still apply
+    assert {row.student: row.total for row in r["rows"]} == {"ann": 0.5, "ben": 1.0}
+    empty = tmp_path / "none.csv"
+    empty.write_text("student,part,score,reason\n")
+    r = grade_notebooks(subs, paths["key"], out, overrides=empty, progress=False)
+    assert {row.student: row.total for row in r["rows"]} == {"ann": 0.0, "ben": 0.0}
+    assert "Adjusted by the instructor" not in (out / "feedback" / "ann.html").read_text()

@@ -28,9 +28,10 @@ from ..parallel import Lost, map_unordered
 from ..progress import Progress
 from ..problems.instance import Instance
 from .answers import decode
-from .feedback import feedback, safe_feedback
+from .feedback import feedback, feedback_markdown, safe_feedback, with_header
 from .gradebook import key_points, write_gradebook
 from .lms import LMS, lms_csv
+from .overrides import apply_overrides, stored_overrides
 from .results import PartResult, Status, StudentResult
 from .run import RunResult, run_notebook
 from .sandbox import WEAK, KernelSpec, Limits, describe_sandbox, detect_sandbox, kernel_python
@@ -213,7 +214,7 @@ def weak_sandbox_error(kind: str) -> str:
 
 def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeout=180.0, cell_timeout=30.0,
                     rerun=False, sandbox=None, progress=True, allow_weak_sandbox=False, mapping=None,
-                    kernel_python_path=None, lms=(), students=None) -> dict:
+                    kernel_python_path=None, lms=(), students=None, overrides=None) -> dict:
     """Grade every notebook in ``submissions`` against the key in ``key_dir``; write the outputs under ``out``.
 
     Parameters
@@ -228,6 +229,9 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
         Also write the gradebook CSV each of these LMSs imports (``"canvas"``, ``"moodle"``; :mod:`.lms`).
     students : sequence of str, optional
         Regrade these students (``--student``), whatever their files; no other graded row is touched.
+    overrides : path, optional
+        An instructor's ``student,part,score,reason`` CSV (:mod:`.overrides`), kept in ``out`` and applied after
+        this and every later grading.
 
     A rerun keeps each finished row unless its file's content changed since it was graded (each row records its
     file's hash): those, and only those, are graded again, each named in ``changed``.
@@ -251,9 +255,10 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
     if kind in WEAK and not allow_weak_sandbox:
         raise ValueError(weak_sandbox_error(kind))
     roster = key["roster"]
-    matches, strangers = match_files(submissions, roster, read_mapping(mapping, roster) if mapping else None)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    adjustments = stored_overrides(out, overrides, key)  # checked before any grading
+    matches, strangers = match_files(submissions, roster, read_mapping(mapping, roster) if mapping else None)
     results_path = out / "results.jsonl"
     done = {} if rerun else {s: r for s, r in _read_results(results_path).items() if s in roster}
     if rerun and results_path.exists():
@@ -311,14 +316,20 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
             rows[job.student] = result
             bar.step(note=f"{terminal_safe(job.student, 40)} ({terminal_safe(result.text, 40)})")
     weak = kind in WEAK
-    write_gradebook(out, key, rows, kind, strangers, weak_allowed=weak)
+    shown = apply_overrides(rows, adjustments)  # the graded rows stay as graded in results.jsonl
+    write_gradebook(out, key, shown, kind, strangers, weak_allowed=weak)
+    for sid, row in shown.items():  # each page's header says the score in force (and any adjustment, and why)
+        page = out / "feedback" / f"{sid}.html"
+        if page.is_file():
+            atomic_write(page, with_header(page.read_text(encoding="utf-8"), row, key.get("title", "")))
+            atomic_write(out / "feedback" / f"{sid}.md", feedback_markdown(row, key.get("title", "")))
     notes = []
     for name in lms:
-        filename, text, more = lms_csv(name, key, rows)
+        filename, text, more = lms_csv(name, key, shown)
         atomic_write(out / filename, text)
         notes += more
     return {"notes": notes, "graded": len(todo), "resumed": len(done), "missing": [s for s in roster if s not in matches],
-            "not_on_roster": strangers, "sandbox": kind, "rows": [rows[s] for s in roster], "regraded": said,
+            "not_on_roster": strangers, "sandbox": kind, "rows": [shown[s] for s in roster], "regraded": said,
             "changed_kept": [s for s in changed if s not in redo]}
 
 

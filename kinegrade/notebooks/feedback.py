@@ -223,3 +223,18 @@ def safe_feedback(result, title: str = "", omitted: str | None = None) -> tuple:
     page = render("html", "gradebook/feedback.html.j2", css=Markup(CSS), style_hash=STYLE_HASH, title=clean_text(title, 200),
                   cells=[], omitted=omitted, **_summary(result))
     return page, feedback_markdown(result, title)
+
+
+HEADER_START, HEADER_END = '<header class="kg-score">', "</header>"
+
+
+def with_header(page: str, result, title: str = "") -> str:
+    """``page`` (a feedback page this module wrote) with its grade header rendered again from ``result`` (an
+    instructor's adjusted row, say); everything after the header, the notebook, is kept as it was. Student text
+    in the page is escaped, so the first ``</header>`` after the header's start is the header's own."""
+    fresh = safe_feedback(result, title)[0]
+    a, b = page.find(HEADER_START), page.find(HEADER_END, page.find(HEADER_START))
+    fa, fb = fresh.find(HEADER_START), fresh.find(HEADER_END, fresh.find(HEADER_START))
+    if min(a, b, fa, fb) < 0:
+        return fresh
+    return page[:a] + fresh[fa:fb] + page[b:]

@@ -33,14 +33,15 @@ def _variables(key) -> list:
 
 
 def grades_csv(key: dict, rows: dict) -> str:
-    """The CSV text: student, the roster's other columns, total, max, status, then points and diagnosis per part.
+    """The CSV text: student, the roster's other columns, total, max, status, the total as graded and the instructor's
+    adjustments (:mod:`.overrides`), then points and diagnosis per part.
 
     ``rows`` holds a :class:`~.results.StudentResult` for every roster student.
     """
     variables = _variables(key)
     extra = [c for c in key.get("roster_fields", []) if c != "student"]
     columns = key.get("roster_columns", {})
-    header = ["student", *extra, "total", "max", "status"]
+    header = ["student", *extra, "total", "max", "status", "graded_total", "adjusted"]
     for v in variables:
         header += [f"{v}_points", f"{v}_diagnosis"]
     buf = io.StringIO()
@@ -48,7 +49,9 @@ def grades_csv(key: dict, rows: dict) -> str:
     w.writerow(header)
     for sid in key["roster"]:
         r = rows[sid]
-        line = [sid, *[columns.get(sid, {}).get(c, "") for c in extra], f"{r.total:g}", f"{r.max:g}", r.text]
+        graded = r.graded_total if r.graded_total is not None else r.total
+        adjusted = "; ".join(n[len("adjusted by the instructor: "):] for n in r.notes if n.startswith("adjusted by the instructor: "))
+        line = [sid, *[columns.get(sid, {}).get(c, "") for c in extra], f"{r.total:g}", f"{r.max:g}", r.text, f"{graded:g}", adjusted]
         for v in variables:
             p = r.parts.get(v)
             line += [f"{p.points:g}", p.grade.diagnosis or ""] if p else ["0", ""]

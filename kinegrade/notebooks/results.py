@@ -114,6 +114,8 @@ class StudentResult:
     seconds: float = 0.0
     policy: str = ""
     digest: str = ""  # the graded file's content hash (:func:`.submissions.file_digest`)
+    total_override: float | None = None  # an instructor's total (:mod:`.overrides`; never stored in results.jsonl)
+    graded_total: float | None = None  # the total as graded, where an override changed it
 
     def __post_init__(self):
         object.__setattr__(self, "status", Status(self.status))
@@ -122,6 +124,8 @@ class StudentResult:
 
     @property
     def total(self) -> float:
+        if self.total_override is not None:
+            return float(self.total_override)
         return round(sum(p.points for p in self.parts.values()), 10)
 
     @property
