@@ -47,10 +47,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .instance import Instance
+from .deadlines import late_policy
 from .policy import GradingPolicy, policy_from_table
 from .registry import generate, problem_type, resolve_options
 
-TOP_KEYS = {"title", "id", "course", "secret", "secret_file", "secret_env", "problems", "prairielearn", "paper", "grading"}
+TOP_KEYS = {"title", "id", "course", "secret", "secret_file", "secret_env", "problems", "prairielearn", "paper", "grading",
+            "late"}
 PAPER_KEYS = {"page_break", "working_space"}
 #: Paper defaults: problems flow (a midterm), working space sized by each part's answer.
 PAPER_DEFAULTS = {"page_break": "none", "working_space": "auto"}
@@ -90,6 +92,7 @@ class Spec:
     explicit_id: bool = False
     prairielearn: dict = field(default_factory=lambda: _prairielearn({}))  # its defaults when the spec has no table
     paper: dict = field(default_factory=lambda: dict(PAPER_DEFAULTS))
+    late: dict | None = None  # {"due": ISO time with its offset, "penalty_per_day": share, "max_days": int}
 
     def __repr__(self):
         return f"Spec(title={self.title!r}, course={self.course!r}, problems={len(self.problems)}, secret=<hidden>)"
@@ -213,7 +216,7 @@ def spec_from_dict(data: dict, base_dir=".") -> Spec:
         problems.append(ProblemSpec(pid, type_id, float(points), str(item.get("title", pt.title)), options,
                                     None if space is None else float(space), workspace, policy))
     return Spec(title.strip(), course, tuple(problems), secret, assignment, "id" in data, _prairielearn(data.get("prairielearn", {})),
-                _paper(data.get("paper", {})))
+                _paper(data.get("paper", {})), late_policy(data["late"]) if "late" in data else None)
 
 
 def _paper(table) -> dict:

@@ -515,3 +515,55 @@ def test_overrides_adjust_a_part_or_a_total_everywhere_and_survive_reruns(tmp_pa
     r = grade_notebooks(subs, paths["key"], out, overrides=empty, progress=False)
     assert {row.student: row.total for row in r["rows"]} == {"ann": 0.0, "ben": 0.0}
     assert "Adjusted by the instructor" not in (out / "feedback" / "ann.html").read_text()
+
+
+def test_a_term_of_three_rounds_changed_files_late_work_and_an_override(tmp_path):
+    """Issue 29's term: first grading; two files changed and one late; one override. grades.csv and the Canvas CSV
+    are right after each round, and an unchanged row is never graded again."""
+    spec = spec_from_dict({"title": "Term", "secret": "term-secret-1", "problems": [{"type": "screw-axis", "points": 10}],
+                           "late": {"due": "2026-10-01T23:59:00-04:00", "penalty_per_day": 0.1, "max_days": 5}})
+    roster = {s: {"student": s, "SIS Login ID": s} for s in ("ann", "ben", "cy", "dee", "eve")}
+    paths = assign(spec, roster, tmp_path / "a", execute_solutions=False)
+    subs, out = tmp_path / "subs", tmp_path / "out"
+    subs.mkdir()
+
+    def hand_in(sid, right, name=None):
+        nb = nbformat.read(paths["solutions" if right else "students"] / f"{sid}.ipynb", 4)
+        nbformat.write(nb, subs / (name or f"{sid}.ipynb"))
+
+    def tables():
+        grades = {g["student"]: g for g in csv.DictReader(open(out / "grades.csv"))}
+        canvas = {row[3]: row[-1] for row in list(csv.reader(open(out / "grades-canvas.csv")))[2:]}
+        return grades, canvas
+
+    for sid in ("ann", "ben", "cy", "dee"):
+        hand_in(sid, right=sid in ("ann", "cy"))
+    r1 = {r.student: r for r in grade_notebooks(subs, paths["key"], out, progress=False, lms=("canvas",))["rows"]}
+    grades, canvas = tables()
+    assert [grades[s]["total"] for s in roster] == ["10", "0", "10", "0", "0"] and canvas["eve"] == "0"
+    # Round 2: ben and dee fix their work; eve hands in two days late (by the times the LMS exported).
+    hand_in("ben", right=True)
+    hand_in("dee", right=True)
+    hand_in("eve", right=True)
+    (tmp_path / "times.csv").write_text("student,time\neve,2026-10-03T12:00:00-04:00\nann,2026-10-01T20:00:00-04:00\n")
+    r = grade_notebooks(subs, paths["key"], out, progress=False, lms=("canvas",), submitted_at=tmp_path / "times.csv")
+    r2 = {row.student: row for row in r["rows"]}
+    assert sorted(r["regraded"]) == ["ben", "dee"] and r["graded"] == 3  # ben, dee again; eve for the first time
+    assert r2["ann"].notes == r1["ann"].notes and r2["cy"].seconds == r1["cy"].seconds  # untouched rows
+    grades, canvas = tables()
+    assert (grades["eve"]["total"], grades["eve"]["graded_total"], grades["eve"]["days_late"]) == ("8", "10", "2")
+    assert canvas == {"ann": "10", "ben": "10", "cy": "10", "dee": "10", "eve": "8"}
+    # Round 3: an override for dee (a part set by hand), and a file Canvas marked late with no time known.
+    (tmp_path / "ov.csv").write_text("student,part,score,reason\ndee,p1_S,7,copied the axis from the lecture slide\n")
+    (subs / "ann.ipynb").unlink()
+    hand_in("ann", right=True, name="ann_late_12345_67890_hw.ipynb")
+    r = grade_notebooks(subs, paths["key"], out, progress=False, lms=("canvas",), submitted_at=tmp_path / "times.csv",
+                        overrides=tmp_path / "ov.csv")
+    assert r["graded"] == 0  # same bytes under another name: nothing to grade again
+    grades, canvas = tables()
+    assert (grades["dee"]["total"], grades["dee"]["graded_total"]) == ("7", "10") and "copied the axis" in grades["dee"]["adjusted"]
+    assert canvas["dee"] == "7" and canvas["eve"] == "8" and grades["ann"]["days_late"] == ""  # ann: a time says on time
+    (tmp_path / "times.csv").write_text("student,time\neve,2026-10-03T12:00:00-04:00\n")
+    r = grade_notebooks(subs, paths["key"], out, progress=False, submitted_at=tmp_path / "times.csv")
+    ann = {row.student: row for row in r["rows"]}["ann"]
+    assert ann.total == 10 and "marked late in its file name by the LMS; no time known, so no penalty" in ann.notes

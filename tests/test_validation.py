@@ -1,5 +1,7 @@
 """Bad input: a ValueError that names the argument, what it got and what was expected."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -74,3 +76,20 @@ def test_the_old_dh_argument_order_still_works_for_one_release_and_warns():
     assert np.array_equal(M, ref.dh_to_poe(chain)[2])
     with pytest.raises(ValueError, match="extra arguments"):
         ref.fk_dh(chain, [0, 0], "RR", "standard")
+
+
+def test_a_spec_s_late_policy_is_checked_with_the_value_named():
+    import datetime as dt
+
+    from kinegrade.problems.spec import spec_from_dict
+
+    base = {"title": "L", "secret": "late-secret-1", "problems": [{"type": "screw-axis"}]}
+    due = dt.datetime(2026, 10, 1, 23, 59, tzinfo=dt.timezone(dt.timedelta(hours=-4)))  # TOML's own datetime
+    assert spec_from_dict(base | {"late": {"due": due, "max_days": 2}}).late == {"due": "2026-10-01T23:59:00-04:00",
+                                                                                 "penalty_per_day": 0.1, "max_days": 2}
+    for late, said in [({"due": "2026-10-01T23:59"}, "has no UTC offset"), ({"penalty_per_day": 0.1}, "late.due is required"),
+                       ({"due": "2026-10-01T23:59Z", "penalty_per_day": 1.5}, "late.penalty_per_day: expected a share"),
+                       ({"due": "2026-10-01T23:59Z", "max_days": 2.5}, "late.max_days: expected a whole number"),
+                       ({"due": "soon"}, "expected an ISO 8601 time"), ({"due": "2026-10-01T23:59Z", "grace": 1}, "unknown key 'grace'")]:
+        with pytest.raises(ValueError, match=re.escape(said)):
+            spec_from_dict(base | {"late": late})

@@ -111,7 +111,7 @@ def key_record(spec: Spec, students, entries, roster_rows=None) -> dict:
             "students": {sid: entries[sid] for sid in students},
             "problems": [{"id": p.id, "type": p.type, "title": p.title, "points": p.points, "grading": p.grading.to_dict()}
                          for p in spec.problems],
-            "policy": policy_digest(spec)}
+            "policy": policy_digest(spec), "late": spec.late}
 
 
 def policy_digest(spec: Spec) -> str:

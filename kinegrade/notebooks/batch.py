@@ -31,6 +31,7 @@ from .answers import decode
 from .feedback import feedback, feedback_markdown, safe_feedback, with_header
 from .gradebook import key_points, write_gradebook
 from .lms import LMS, lms_csv
+from .late import apply_late, read_submitted_at
 from .overrides import apply_overrides, stored_overrides
 from .results import PartResult, Status, StudentResult
 from .run import RunResult, run_notebook
@@ -214,7 +215,7 @@ def weak_sandbox_error(kind: str) -> str:
 
 def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeout=180.0, cell_timeout=30.0,
                     rerun=False, sandbox=None, progress=True, allow_weak_sandbox=False, mapping=None,
-                    kernel_python_path=None, lms=(), students=None, overrides=None) -> dict:
+                    kernel_python_path=None, lms=(), students=None, overrides=None, submitted_at=None) -> dict:
     """Grade every notebook in ``submissions`` against the key in ``key_dir``; write the outputs under ``out``.
 
     Parameters
@@ -232,6 +233,8 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
     overrides : path, optional
         An instructor's ``student,part,score,reason`` CSV (:mod:`.overrides`), kept in ``out`` and applied after
         this and every later grading.
+    submitted_at : path, optional
+        A ``student,time`` CSV of when each student handed in, for the spec's ``[late]`` policy (:mod:`.late`).
 
     A rerun keeps each finished row unless its file's content changed since it was graded (each row records its
     file's hash): those, and only those, are graded again, each named in ``changed``.
@@ -316,7 +319,12 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
             rows[job.student] = result
             bar.step(note=f"{terminal_safe(job.student, 40)} ({terminal_safe(result.text, 40)})")
     weak = kind in WEAK
-    shown = apply_overrides(rows, adjustments)  # the graded rows stay as graded in results.jsonl
+    # In force: the graded rows (kept as graded in results.jsonl), parts set by hand, the late policy, then totals by hand.
+    times = read_submitted_at(submitted_at, roster) if submitted_at else {}
+    flagged = {s for s, m in matches.items() if "_late_" in m.path.name.lower() and s not in times}
+    shown = apply_overrides(rows, [o for o in adjustments if o.target != "total"])
+    shown = apply_late(shown, key.get("late"), times, flagged)
+    shown = apply_overrides(shown, [o for o in adjustments if o.target == "total"])
     write_gradebook(out, key, shown, kind, strangers, weak_allowed=weak)
     for sid, row in shown.items():  # each page's header says the score in force (and any adjustment, and why)
         page = out / "feedback" / f"{sid}.html"

@@ -55,6 +55,8 @@ def register(commands) -> None:
     p.add_argument("--overrides", metavar="OVERRIDES.csv",
                    help="student,part,score,reason: set a part's points (part: its answer variable) or the total by hand; "
                         "kept in OUT and applied after every later grading (a header-only file removes them)")
+    p.add_argument("--submitted-at", metavar="SUBMITTED.csv",
+                   help="student,time (ISO 8601 with its offset): when each handed in, for the spec's [late] policy")
     p.add_argument("--student", action="append", metavar="ID",
                    help="grade again only this student (repeatable); other graded rows are kept even if their files changed")
     p.add_argument("--map", metavar="MAP.csv", help="a file,student CSV for submissions whose names match no roster id")
@@ -125,7 +127,7 @@ def _grade(args):
     r = grade_notebooks(args.submissions, args.key, args.out, args.jobs, args.scheduler, args.timeout, args.cell_timeout,
                         rerun=args.rerun, allow_weak_sandbox=args.allow_weak_sandbox, mapping=args.map,
                         kernel_python_path=args.kernel_python, progress=progress_wanted(), lms=args.lms or (),
-                        students=args.student, overrides=args.overrides)
+                        students=args.student, overrides=args.overrides, submitted_at=args.submitted_at)
     print(f"sandbox: {describe_sandbox(r['sandbox'])}")
     strangers = [terminal_safe(s, 60) for s in r["not_on_roster"]]
     print(f"graded {r['graded']} notebooks ({r['resumed']} already graded, kept); missing: {len(r['missing'])}; "

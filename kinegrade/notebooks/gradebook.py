@@ -33,15 +33,15 @@ def _variables(key) -> list:
 
 
 def grades_csv(key: dict, rows: dict) -> str:
-    """The CSV text: student, the roster's other columns, total, max, status, the total as graded and the instructor's
-    adjustments (:mod:`.overrides`), then points and diagnosis per part.
+    """The CSV text: student, the roster's other columns, total (in force), max, status, the total as graded, the days
+    late (:mod:`.late`) and the instructor's adjustments (:mod:`.overrides`), then points and diagnosis per part.
 
     ``rows`` holds a :class:`~.results.StudentResult` for every roster student.
     """
     variables = _variables(key)
     extra = [c for c in key.get("roster_fields", []) if c != "student"]
     columns = key.get("roster_columns", {})
-    header = ["student", *extra, "total", "max", "status", "graded_total", "adjusted"]
+    header = ["student", *extra, "total", "max", "status", "graded_total", "days_late", "adjusted"]
     for v in variables:
         header += [f"{v}_points", f"{v}_diagnosis"]
     buf = io.StringIO()
@@ -51,7 +51,9 @@ def grades_csv(key: dict, rows: dict) -> str:
         r = rows[sid]
         graded = r.graded_total if r.graded_total is not None else r.total
         adjusted = "; ".join(n[len("adjusted by the instructor: "):] for n in r.notes if n.startswith("adjusted by the instructor: "))
-        line = [sid, *[columns.get(sid, {}).get(c, "") for c in extra], f"{r.total:g}", f"{r.max:g}", r.text, f"{graded:g}", adjusted]
+        late = "" if r.days_late is None else str(r.days_late)
+        line = [sid, *[columns.get(sid, {}).get(c, "") for c in extra], f"{r.total:g}", f"{r.max:g}", r.text, f"{graded:g}", late,
+                adjusted]
         for v in variables:
             p = r.parts.get(v)
             line += [f"{p.points:g}", p.grade.diagnosis or ""] if p else ["0", ""]

@@ -115,7 +115,8 @@ class StudentResult:
     policy: str = ""
     digest: str = ""  # the graded file's content hash (:func:`.submissions.file_digest`)
     total_override: float | None = None  # an instructor's total (:mod:`.overrides`; never stored in results.jsonl)
-    graded_total: float | None = None  # the total as graded, where an override changed it
+    graded_total: float | None = None  # the total as graded, where an override or a late penalty changed it
+    days_late: int | None = None  # days late under the spec's [late] policy (None: on time or not known)
 
     def __post_init__(self):
         object.__setattr__(self, "status", Status(self.status))
