@@ -197,3 +197,15 @@ def test_an_ordinary_roster_is_matched_by_its_email_column_and_one_that_cannot_m
     assert roster_problems(list(half), half, ["email"], "email") == [
         "line 3 (ann): no e-mail in the 'email' column", "line 4 (bo): e-mail 'JDOE@uni.edu' is also line 2's (jdoe)"]
     assert roster_problems(["a"], {}, [], "sid")[0].startswith("the roster has no SIS id column")
+
+
+def test_gradescope_applies_the_late_policy_from_its_own_submission_time(tmp_path):
+    spec = spec_from_dict({"title": "Late", "secret": "gradescope-late-secret", "problems": [{"type": "adjoint-twist", "points": 4}],
+                           "late": {"due": "2026-10-01T23:59:00-04:00", "penalty_per_day": 0.25, "max_days": 3}})
+    paths = write_gradescope(spec, ROSTER, tmp_path / "out", gradescope_config(), execute_solutions=False)
+    users = [{"email": "ada@uni.edu", "id": 7, "name": "Ada"}]
+    root = _layout(tmp_path, paths, "late", nbformat.writes(_solution(paths, "ada@uni.edu")).encode(), users)
+    (root / "submission_metadata.json").write_text(json.dumps({"id": 1, "users": users, "created_at": "2026-10-02T10:00:00-04:00"}))
+    r, res = _run(root)
+    assert res is not None and res["score"] == 3.0, (r.stdout, r.stderr, res)  # one day late: 25% off the 4 points
+    assert "handed in 1 day late: 25% off" in res["output"]

@@ -27,21 +27,39 @@ from pathlib import Path
 from ...files import atomic_write
 from ..results import Status
 from ..untrusted import clean_text, one_line
+from ..late import apply_late
 from .matching import match_student, roster_index
 
 MAX_METADATA_BYTES = 1024 ** 2
 
 
-def _metadata_users(path: Path) -> list:
-    """Gradescope's users for this submission (a list of dicts), or [] if the file is unreadable."""
+def _metadata(path: Path) -> dict:
+    """Gradescope's ``submission_metadata.json`` (a dict), or {} if the file is unreadable."""
     try:
         with open(path, "rb") as fh:
             raw = fh.read(MAX_METADATA_BYTES + 1)
         data = json.loads(raw.decode("utf-8")) if len(raw) <= MAX_METADATA_BYTES else {}
     except (OSError, ValueError, RecursionError):
-        return []
-    users = data.get("users") if isinstance(data, dict) else None
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
+def _metadata_users(data: dict) -> list:
+    """Gradescope's users for this submission (a list of dicts)."""
+    users = data.get("users")
     return [u for u in users if isinstance(u, dict)] if isinstance(users, list) else []
+
+
+def submitted_at(data: dict):
+    """When Gradescope says the submission was made (``created_at``, ISO 8601 with its offset), or None."""
+    import datetime as dt
+
+    when = data.get("created_at")
+    try:
+        t = dt.datetime.fromisoformat(str(when).replace("Z", "+00:00")) if isinstance(when, str) and len(when) < 64 else None
+    except ValueError:
+        return None
+    return t if t is not None and t.tzinfo is not None else None
 
 
 def find_notebook(submission: Path):
@@ -104,7 +122,8 @@ def run(root) -> int:
     if kind in WEAK and not config.get("allow_weak_sandbox"):
         print(f"kinegrade: not graded: {weak_sandbox_error(kind)} (rebuild the zip with --allow-weak-sandbox to accept it)")
         return 2
-    users = _metadata_users(root / "submission_metadata.json")
+    metadata = _metadata(root / "submission_metadata.json")
+    users = _metadata_users(metadata)
     field = config.get("match", "email")
     index = roster_index(key["roster"], key.get("roster_columns", {}), key.get("roster_fields", []), field)
     sid, tried = match_student(users, index, field)
@@ -127,6 +146,9 @@ def run(root) -> int:
     if result.status == Status.GRADER_ERROR:
         print(f"kinegrade: not graded: {result.text}")
         return 3
+    when = submitted_at(metadata)
+    if key.get("late") and when is not None:  # the spec's [late] policy, from Gradescope's own submission time
+        result = apply_late({sid: result}, key["late"], {sid: when})[sid]
     out = results_json(result, visibility, time.monotonic() - started)
     atomic_write(results, json.dumps(out, indent=2) + "\n")
     return 0
