@@ -44,6 +44,7 @@ def build_pdf(tex_path: Path) -> BuildResult:
     subprocess.run([latexmk, "-c", tex_path.name], cwd=tex_path.parent, capture_output=True, timeout=120)
     return BuildResult(tex_path, pdf, "ok", overfull)
 
+
 BEGIN = "\\begin{document}"
 
 
@@ -102,10 +103,12 @@ def build_pdfs(tex_paths, jobs: int | None = None, on_done=None) -> list:
 
         def one(t):
             fmt = formats[_preamble(t)]
-            result = _build_with_format(t, fmt) if fmt is not None else build_pdf(t)
-            if on_done is not None:
-                on_done()
-            return result
+            return _build_with_format(t, fmt) if fmt is not None else build_pdf(t)
 
+        results = []
         with ThreadPoolExecutor(max_workers=jobs or min(4, os.cpu_count() or 1)) as pool:
-            return list(pool.map(one, tex_paths))
+            for result in pool.map(one, tex_paths):  # in order, on this thread (a progress bar is not thread-safe)
+                results.append(result)
+                if on_done is not None:
+                    on_done()
+        return results

@@ -237,7 +237,7 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
         A ``student,time`` CSV of when each student handed in, for the spec's ``[late]`` policy (:mod:`.late`).
 
     A rerun keeps each finished row unless its file's content changed since it was graded (each row records its
-    file's hash): those, and only those, are graded again, each named in ``changed``.
+    file's hash): those, and only those, are graded again, each named (with why) in the result's ``regraded``.
     """
     bad = [x for x in lms if x not in LMS]
     if bad:
@@ -260,7 +260,8 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
     roster = key["roster"]
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    adjustments = stored_overrides(out, overrides, key)  # checked before any grading
+    adjustments = stored_overrides(out, overrides, key)  # both checked before any grading
+    times = read_submitted_at(submitted_at, roster) if submitted_at else {}
     matches, strangers = match_files(submissions, roster, read_mapping(mapping, roster) if mapping else None)
     results_path = out / "results.jsonl"
     done = {} if rerun else {s: r for s, r in _read_results(results_path).items() if s in roster}
@@ -319,18 +320,10 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
             rows[job.student] = result
             bar.step(note=f"{terminal_safe(job.student, 40)} ({terminal_safe(result.text, 40)})")
     weak = kind in WEAK
-    # In force: the graded rows (kept as graded in results.jsonl), parts set by hand, the late policy, then totals by hand.
-    times = read_submitted_at(submitted_at, roster) if submitted_at else {}
     flagged = {s for s, m in matches.items() if "_late_" in m.path.name.lower() and s not in times}
-    shown = apply_overrides(rows, [o for o in adjustments if o.target != "total"])
-    shown = apply_late(shown, key.get("late"), times, flagged)
-    shown = apply_overrides(shown, [o for o in adjustments if o.target == "total"])
+    shown = in_force(rows, key, adjustments, times, flagged)
     write_gradebook(out, key, shown, kind, strangers, weak_allowed=weak)
-    for sid, row in shown.items():  # each page's header says the score in force (and any adjustment, and why)
-        page = out / "feedback" / f"{sid}.html"
-        if page.is_file():
-            atomic_write(page, with_header(page.read_text(encoding="utf-8"), row, key.get("title", "")))
-            atomic_write(out / "feedback" / f"{sid}.md", feedback_markdown(row, key.get("title", "")))
+    _refresh_feedback(out, key, shown)
     notes = []
     for name in lms:
         filename, text, more = lms_csv(name, key, shown)
@@ -339,6 +332,24 @@ def grade_notebooks(submissions, key_dir, out, jobs=None, scheduler=None, timeou
     return {"notes": notes, "graded": len(todo), "resumed": len(done), "missing": [s for s in roster if s not in matches],
             "not_on_roster": strangers, "sandbox": kind, "rows": [shown[s] for s in roster], "regraded": said,
             "changed_kept": [s for s in changed if s not in redo]}
+
+
+def in_force(rows: dict, key: dict, overrides, times: dict, flagged=()) -> dict:
+    """The scores in force (copies of ``rows``, which stay as graded in results.jsonl): parts set by hand, then the
+    spec's late policy, then totals set by hand (:mod:`.overrides`, :mod:`.late`)."""
+    shown = apply_overrides(rows, [o for o in overrides if o.target != "total"])
+    shown = apply_late(shown, key.get("late"), times, flagged)
+    return apply_overrides(shown, [o for o in overrides if o.target == "total"])
+
+
+def _refresh_feedback(out: Path, key: dict, rows: dict) -> None:
+    """Each feedback page's header, and its Markdown, say the score in force (and any adjustment, and why)."""
+    title = key.get("title", "")
+    for sid, row in rows.items():
+        page = out / "feedback" / f"{sid}.html"
+        if page.is_file():
+            atomic_write(page, with_header(page.read_text(encoding="utf-8"), row, title))
+            atomic_write(out / "feedback" / f"{sid}.md", feedback_markdown(row, title))
 
 
 def _chosen(students, roster):
