@@ -64,12 +64,15 @@ def ik_planar_2r(l1, l2, x, y) -> list:
         return []
     c2 = min(1.0, max(-1.0, c2))
     s2 = sqrt(max(0.0, 1 - c2 * c2))
+    boundary = s2 < sqrt(BOUNDARY_TOL)
+    if boundary:  # on the workspace's edge: the one solution is the arm straight (or folded), exactly
+        c2, s2 = (1.0 if c2 > 0 else -1.0), 0.0
     out = []
     for sign in (1.0, -1.0):
         t2 = atan2(sign * s2, c2)
         t1 = atan2(y, x) - atan2(l2 * sin(t2), l1 + l2 * cos(t2))
         out.append(np.array([t1, t2]))
-    if s2 < sqrt(BOUNDARY_TOL):
+    if boundary:
         out = out[:1]
     return _unique(out)
 

@@ -117,3 +117,20 @@ def test_wrist_singular_target_returns_a_valid_representative():
     assert sols
     for s in sols:
         assert np.abs(fk_dh(DHChain(PUMA, "RRRRRR", "modified"), s) - T).max() < 1e-9
+
+
+def test_a_target_on_the_workspace_edge_gets_its_one_solution_exactly():
+    """CI's 500-seed run: a 3R wrist point on the 2R edge, off by float noise, gave θ2 = 3e-8 (√ of the noise)."""
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        l1, l2 = rng.uniform(0.5, 2.0, 2)
+        a = rng.uniform(-np.pi, np.pi)
+        for r in (l1 + l2, abs(l1 - l2)):
+            x, y = r * np.cos(a), r * np.sin(a)  # on the edge, up to rounding
+            sols = ik_planar_2r(l1, l2, x, y)
+            assert len(sols) == 1 and sols[0][1] in (0.0, np.pi)
+            t1, t2 = sols[0]
+            tip = np.array([l1 * np.cos(t1) + l2 * np.cos(t1 + t2), l1 * np.sin(t1) + l2 * np.sin(t1 + t2)])
+            assert np.abs(tip - [x, y]).max() < 1e-12
+    sols = ik_planar_3r(1.0, 1.5, 2.0, -2.0, 2.5, np.pi)  # CI's seed: the wrist point (0, 2.5), 2.5 from the base
+    assert len(sols) == 1 and sols[0][1] == 0.0

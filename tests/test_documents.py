@@ -306,7 +306,7 @@ def test_a_document_states_the_conventions_once_not_under_every_problem(tmp_path
 
 
 def test_a_class_s_handouts_share_one_compiled_preamble_and_build_the_same_bytes_again(tmp_path, monkeypatch):
-    """Issue 27 (class scale): one pdfTeX format for the class, one pdflatex run a student; latexmk where no format."""
+    """Issue 27 (class scale): one pdfTeX format for the class, one pdflatex run a student; latexmk for one document."""
     import kinegrade.documents.pdf as pdf
     from kinegrade.documents.handout import write_handouts
 
@@ -320,9 +320,7 @@ def test_a_class_s_handouts_share_one_compiled_preamble_and_build_the_same_bytes
     for sid in ("ada", "grace"):
         assert (tmp_path / "one" / f"{sid}.pdf").read_bytes() == (tmp_path / "two" / f"{sid}.pdf").read_bytes()
         assert not (tmp_path / "one" / f"{sid}.aux").exists() and not (tmp_path / "one" / f"{sid}.log").exists()
-    which = shutil.which
-    monkeypatch.setattr(pdf.shutil, "which", lambda name: None if name == "pdftex" else which(name))
-    assert write_handouts(spec, ["ada"], tmp_path / "latexmk")["pdf"]  # no pdftex: latexmk, a document at a time
+    assert write_handouts(spec, ["ada"], tmp_path / "latexmk")["pdf"] and len(made) == 2  # one document: latexmk
     assert "Answer 1" in _pdf_text(tmp_path / "latexmk" / "ada.pdf")
 
 

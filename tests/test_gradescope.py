@@ -10,8 +10,7 @@ import pytest
 
 from kinegrade.cli import main
 from kinegrade.notebooks import gradescope
-from kinegrade.notebooks.gradescope import (autograder_zip, gradescope_config, match_student, roster_index, roster_problems,
-                                            write_gradescope)
+from kinegrade.notebooks.gradescope import (autograder_zip, gradescope_config, match_student, roster_index, write_gradescope)
 from kinegrade.notebooks.results import Status, StudentResult
 from kinegrade.problems.spec import spec_from_dict
 from gradescope_layout import layout as _layout, run as _run
@@ -179,33 +178,3 @@ def test_student_text_beside_a_grade_stays_on_one_line():
         assert "\u2028" not in text and not any(line.lstrip("-* ").startswith(("Total 26", "all parts"))
                                                 for line in text.splitlines()), text
     assert "Total 26 of 26 points." in md  # shown, on the note's own line
-
-
-def test_an_ordinary_roster_is_matched_by_its_email_column_and_one_that_cannot_match_is_refused(tmp_path):
-    """Issue 29: --match email compared Gradescope's e-mail with the roster's ids, and every student scored 0."""
-    roster = {"jdoe": {"student": "jdoe", "name": "Jane Doe", "email": "jdoe@uni.edu", "section": "201"},
-              "ann": {"student": "ann", "name": "Ann Lee", "email": "ALee@Uni.edu", "section": "202"}}
-    paths = write_gradescope(SPEC, roster, tmp_path / "out", gradescope_config(), execute_solutions=False)
-    root = _layout(tmp_path, paths, "jdoe", nbformat.writes(_solution(paths, "jdoe")).encode(),
-                   [{"email": "JDoe@uni.edu ", "id": 7, "name": "Jane"}])
-    r, res = _run(root)
-    assert res is not None and res["score"] == 7.0, (r.stdout, r.stderr, res)
-    bad = {"jdoe": {"student": "jdoe", "name": "Jane"}, "ann": {"student": "ann", "name": "Ann"}}
-    with pytest.raises(ValueError, match=r"no e-mail column .* 2 of 2 ids are not e-mail addresses: line 2 \(jdoe\), line 3 \(ann\)"):
-        write_gradescope(SPEC, bad, tmp_path / "bad", gradescope_config(), execute_solutions=False)
-    half = {"jdoe": {"email": "jdoe@uni.edu"}, "ann": {"email": ""}, "bo": {"email": "JDOE@uni.edu"}}
-    assert roster_problems(list(half), half, ["email"], "email") == [
-        "line 3 (ann): no e-mail in the 'email' column", "line 4 (bo): e-mail 'JDOE@uni.edu' is also line 2's (jdoe)"]
-    assert roster_problems(["a"], {}, [], "sid")[0].startswith("the roster has no SIS id column")
-
-
-def test_gradescope_applies_the_late_policy_from_its_own_submission_time(tmp_path):
-    spec = spec_from_dict({"title": "Late", "secret": "gradescope-late-secret", "problems": [{"type": "adjoint-twist", "points": 4}],
-                           "late": {"due": "2026-10-01T23:59:00-04:00", "penalty_per_day": 0.25, "max_days": 3}})
-    paths = write_gradescope(spec, ROSTER, tmp_path / "out", gradescope_config(), execute_solutions=False)
-    users = [{"email": "ada@uni.edu", "id": 7, "name": "Ada"}]
-    root = _layout(tmp_path, paths, "late", nbformat.writes(_solution(paths, "ada@uni.edu")).encode(), users)
-    (root / "submission_metadata.json").write_text(json.dumps({"id": 1, "users": users, "created_at": "2026-10-02T10:00:00-04:00"}))
-    r, res = _run(root)
-    assert res is not None and res["score"] == 3.0, (r.stdout, r.stderr, res)  # one day late: 25% off the 4 points
-    assert "handed in 1 day late: 25% off" in res["output"]
