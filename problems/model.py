@@ -335,9 +335,11 @@ class Figure:
 
     @classmethod
     def from_dict(cls, d: dict) -> "Figure":
-        return cls(Robot.from_dict(d["robot"]), None if d.get("q") is None else tuple(d["q"]),
-                   None if d.get("force") is None else tuple(d["force"]), d.get("force_frame", ""),
-                   bool(d.get("coordinates", True)), str(d.get("tool_name", "t")))
+        q = None if d.get("q") is None else tuple(d["q"])
+        # A key written before figures at q stopped printing positions is read as they are drawn now.
+        coordinates = bool(d.get("coordinates", True)) and q is None
+        return cls(Robot.from_dict(d["robot"]), q, None if d.get("force") is None else tuple(d["force"]),
+                   d.get("force_frame", ""), coordinates, str(d.get("tool_name", "t")))
 
 
 # --- building parts ------------------------------------------------------------------------

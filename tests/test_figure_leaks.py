@@ -102,3 +102,12 @@ def test_a_figure_at_given_joint_values_refuses_to_print_positions():
     rb = problems.generate("joint-rates", 1).figure.robot
     with pytest.raises(ValueError, match="coordinates: a figure drawn at given joint values prints no position"):
         Figure(rb, (0.1, 0.2, 0.3))
+
+
+def test_a_key_written_before_figures_at_q_stopped_printing_positions_still_loads():
+    """Courses grade against keys made by an earlier kinegrade: their figure at θ said coordinates=True."""
+    inst = problems.generate("static-torques", 2)
+    old = inst.to_dict()
+    old["figure"]["coordinates"] = True
+    again = problems.Instance.from_dict(old)
+    assert again.figure.q is not None and not again.figure.coordinates and again.to_json() == inst.to_json()
