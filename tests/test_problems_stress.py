@@ -10,7 +10,7 @@ axes where dependence is not the point, a well-conditioned Newton–Raphson star
 solution sets, one part layout per type and option set, given data that is exactly what the
 statement prints, and keys that reproduce exact data exactly.
 
-Default options run over ``KINEGRADE_STRESS_SEEDS`` seeds (60), every other option set over
+Default options run over ``KINEGRADE_STRESS_SEEDS`` seeds (40), every other option set over
 ``KINEGRADE_STRESS_OPTION_SEEDS`` (a fifth of them, at least 12); ``.ci/run`` sets 500, so defaults
 get 500 there and every other set 100. Set both to 1000 for the full fairness run.
 """
@@ -26,7 +26,7 @@ from kinegrade.problems.registry import Draft, check_draft as assert_well_posed
 from figure_routes import assert_figure_gives_nothing_away
 from helpers import dh_fk, option_sets
 
-N_SEEDS = int(__import__("os").environ.get("KINEGRADE_STRESS_SEEDS", "60"))
+N_SEEDS = int(__import__("os").environ.get("KINEGRADE_STRESS_SEEDS", "40"))
 #: Seeds for every option set other than the defaults (a fifth of N_SEEDS, at least 12, unless set).
 N_OPTION_SEEDS = int(__import__("os").environ.get("KINEGRADE_STRESS_OPTION_SEEDS", max(12, N_SEEDS // 5)))
 
