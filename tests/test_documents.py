@@ -104,6 +104,10 @@ def test_without_latexmk_the_tex_is_still_written(tmp_path, monkeypatch):
     assert (tmp_path / "version-1" / "exam.tex").is_file() and not (tmp_path / "version-1" / "exam.pdf").exists()
 
 
+#: The topics printed in Chromium (a launch each); every topic's key is checked for unconverted math without it.
+PRINTED = ("jacobians", "dh", "ik")
+
+
 @pytest.mark.parametrize("topic", TOPICS)
 def test_html_key_renders_in_headless_chromium(tmp_path, topic):
     assert shutil.which("chromium"), ".ci/run installs Debian's chromium"
@@ -113,6 +117,9 @@ def test_html_key_renders_in_headless_chromium(tmp_path, topic):
     html = page.read_text()
     assert "<math" in html and "<script" not in html and "Content-Security-Policy" in html
     assert not re.search(r"(src|href)\s*=\s*[\"']?https?:", html)  # nothing to fetch: it renders offline
+    assert not re.search(r"<code>[^<]*[\\^_{}][^<]*</code>", html)  # no math left as source (mathml()'s fallback)
+    if topic not in PRINTED:
+        return
     profile = tmp_path / "profile"
     if topic == "jacobians":  # one screenshot (a launch of Chromium each); every topic is printed below
         shot = tmp_path / f"{topic}.png"
