@@ -224,3 +224,11 @@ def test_gradescope_applies_the_late_policy_from_its_own_submission_time(tmp_pat
     r, res = _run(root)
     assert res is not None and res["score"] == 3.0, (r.stdout, r.stderr, res)  # one day late: 25% off the 4 points
     assert "handed in 1 day late: 25% off" in res["output"]
+
+
+def test_a_submitted_at_file_that_is_not_utf8_is_a_clear_error(tmp_path):
+    from kinegrade.notebooks.late import read_submitted_at
+
+    (tmp_path / "t.csv").write_bytes("student,time\ngarcía,2026-10-01T10:00:00Z\n".encode("latin-1"))
+    with pytest.raises(ValueError, match="--submitted-at: .* is not UTF-8 text"):
+        read_submitted_at(tmp_path / "t.csv", ["garcía"])

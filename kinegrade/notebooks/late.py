@@ -46,6 +46,8 @@ def read_submitted_at(path, roster) -> dict:
                     out[sid] = when
     except FileNotFoundError:
         raise ValueError(f"--submitted-at: no such file {str(path)!r}") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"--submitted-at: {str(path)!r} is not UTF-8 text (save it as CSV UTF-8)") from None
     if problems:
         raise ValueError(f"--submitted-at: {len(problems)} problem{'s' if len(problems) > 1 else ''}:\n  " + "\n  ".join(problems))
     return out
